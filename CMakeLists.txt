@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.25)
+project(plm VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(PLM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PLM_BUILD_TESTS "Build the tests" ON)
+option(PLM_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(PLM_BUILD_GUI "Build the OpenGL front end of plm-experiment" ON)
+option(PLM_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
+add_compile_options(-Wall -Wextra)
+# GCC 12 reports false -Wrestrict positives inside std::string at -O2 (GCC bug 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-restrict)
+endif()
+if(PLM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+if(PLM_BUILD_GUI)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(GLFW3 REQUIRED IMPORTED_TARGET glfw3)
+  pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+endif()
+
+# Version string recorded in session databases and metric files.
+configure_file(cmake/version.h.in ${CMAKE_BINARY_DIR}/generated/plm/version.h @ONLY)
+add_library(plm_version INTERFACE)
+target_include_directories(plm_version INTERFACE $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>)
+
+# One library per top-level folder; headers sit beside sources and are
+# included as "stimuli/clip.h", "metric/metric.h", ...
+foreach(dir stimuli schema metric analysis experiment)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
+if(PLM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

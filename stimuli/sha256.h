@@ -1,0 +1,28 @@
+#pragma once
+// SHA-256 (FIPS 180-4), used for the stimulus set's content hash.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace plm {
+
+class Sha256 {
+ public:
+  Sha256();
+  void update(const void* data, size_t size);
+  void update(std::string_view s) { update(s.data(), s.size()); }
+  // Lower-case hex digest; the object must not be updated afterwards.
+  std::string hex_digest();
+
+ private:
+  void compress(const uint8_t* block);
+  uint32_t h_[8];
+  uint8_t buffer_[64];
+  size_t buffered_ = 0;
+  uint64_t total_bytes_ = 0;
+};
+
+std::string sha256_hex(std::string_view data);
+
+}  // namespace plm

@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Where the shared real motion-capture files live; tests that need them skip
+# with a message when the folder is absent.
+set(PLM_MOCAP_DIR "${CMAKE_SOURCE_DIR}/../shared/data/mocap" CACHE PATH "shared mocap folder")
+
+add_library(plm_test_common INTERFACE)
+target_include_directories(plm_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(plm_test_common INTERFACE GTest::gtest GTest::gtest_main)
+target_compile_definitions(plm_test_common INTERFACE
+  PLM_MOCAP_DIR="${PLM_MOCAP_DIR}"
+  PLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  PLM_BINARY_DIR="${CMAKE_BINARY_DIR}")
+
+# plm_add_test(name SOURCES... LIBS...)
+function(plm_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE plm_test_common ${T_LIBS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "PLM_BIN_DIR=${CMAKE_BINARY_DIR}")
+endfunction()
+
+foreach(dir stimuli schema metric analysis experiment tools e2e)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,2 @@
+file(GLOB PLM_STIMULI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+plm_add_test(stimuli_tests SOURCES ${PLM_STIMULI_TESTS} LIBS plm_stimuli)
