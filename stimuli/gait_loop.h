@@ -1,0 +1,37 @@
+#pragma once
+// Gait loops (the paper's section 3): period detection from the motion map, choice of the
+// steadiest stretch, blending two periods into a seamless loop, and the walk-in-place frame.
+#include "stimuli/clip.h"
+#include "stimuli/result.h"
+
+namespace plm {
+
+struct GaitLoopOptions {
+  int first_frame = -1, last_frame = -1;  // hand-given steady stretch (manifest option); -1 = detect automatically
+  double blend_fraction = 0.25;           // blend window as a fraction of the period
+  double min_period_s = 0.6, max_period_s = 2.0;  // gait-cycle search range
+};
+
+struct GaitLoop {
+  Clip loop;             // one gait cycle on the input skeleton, walk-in-place display frame, loop.frames[n] == frame 0
+  double period_s = 0;   // gait cycle (two steps), seconds, sub-frame accurate
+  double period_frames = 0;
+  int start_frame = 0;   // in the input clip
+  int stretch_first = 0, stretch_last = 0;  // the steady stretch used
+  double seam_error = 0; // pose jump at the wrap / median frame-to-frame change within the loop
+};
+
+// Detects the period from the self-similarity map, picks the steadiest stretch, blends two periods into a
+// seamless loop and moves it into the walk-in-place display frame (DESIGN.md). Works on any skeleton
+// (used on the retargeted mannequin clip). Refuses, with a clear message, a clip without one full cycle
+// plus the blend window of steady walking.
+Result<GaitLoop> make_gait_loop(const Clip& clip, const GaitLoopOptions& options = {});
+
+// The display frame alone: removes mean forward progression and mean heading of a looping clip;
+// keeps lateral sway, vertical bob and pelvis yaw oscillation.
+Clip to_walk_in_place(const Clip& loop);
+
+// Pose jump at the wrap of a loop divided by the median frame-to-frame change.
+double seam_error(const Clip& loop);
+
+}  // namespace plm
