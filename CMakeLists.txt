@@ -54,3 +54,34 @@ if(PLM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# Installation: libraries, headers and a CMake package, so another project can
+# write find_package(plm) and link plm::metric (see examples/).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(PLM_INSTALL_TARGETS plm_version)
+foreach(lib plm_stimuli plm_metric)
+  if(TARGET ${lib})
+    list(APPEND PLM_INSTALL_TARGETS ${lib})
+  endif()
+endforeach()
+install(TARGETS ${PLM_INSTALL_TARGETS} EXPORT plmTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+foreach(dir stimuli metric)
+  install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${dir}
+    FILES_MATCHING PATTERN "*.h" PATTERN "manifests" EXCLUDE PATTERN "bench" EXCLUDE)
+endforeach()
+install(FILES ${CMAKE_BINARY_DIR}/generated/plm/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/plm)
+foreach(tool plm-stimuli plm-experiment plm-analyze plm-fit)
+  if(TARGET ${tool})
+    install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endforeach()
+install(EXPORT plmTargets NAMESPACE plm:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/plm)
+configure_package_config_file(cmake/plmConfig.cmake.in ${CMAKE_BINARY_DIR}/plmConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/plm)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/plmConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/plmConfig.cmake ${CMAKE_BINARY_DIR}/plmConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/plm)
