@@ -105,6 +105,12 @@ class SessionDb {
   Status append_attempt(const AttemptRecord& a);
   Status append_event(const EventRecord& e);
   Status set_status(SessionStatus status, const std::string& ended_at);
+  // Records the display once the window is up (vendor/renderer "" headless).
+  Status set_display(const std::string& gl_vendor, const std::string& gl_renderer,
+                     int screen_width, int screen_height, double refresh_hz);
+  // The session this handle writes to (create / open_for_append); "" for
+  // read-only or merged handles.
+  const std::string& session_uuid() const { return session_uuid_; }
 
   // Readers. `uuid` selects one session of a merged file; "" means the only
   // session (an error when the file holds none or several).
@@ -126,8 +132,10 @@ class SessionDb {
 
  private:
   SessionDb(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
+  Result<std::string> resolve_uuid(const std::string& uuid) const;
   sqlite3* db_ = nullptr;
   std::string path_;
+  std::string session_uuid_;
 };
 
 }  // namespace plm::schema

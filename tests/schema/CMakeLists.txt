@@ -1,0 +1,1 @@
+plm_add_test(schema_test SOURCES session_db_test.cpp LIBS plm_schema)

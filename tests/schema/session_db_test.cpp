@@ -1,0 +1,313 @@
+// The session database against real SQLite files in a temporary folder.
+#include "schema/session_db.h"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace fs = std::filesystem;
+using namespace plm::schema;
+
+namespace {
+
+struct TempDir {
+  fs::path dir;
+  TempDir() {
+    dir = fs::temp_directory_path() / ("plm-schema-test-" + new_uuid());
+    fs::create_directories(dir);
+  }
+  ~TempDir() { fs::remove_all(dir); }
+  std::string file(const std::string& name) const { return (dir / name).string(); }
+};
+
+SessionInfo make_info(const std::string& participant) {
+  SessionInfo i;
+  i.uuid = new_uuid();
+  i.participant = participant;
+  i.started_at = utc_now_iso8601();
+  i.seed = 42;
+  i.design = "balanced";
+  i.config_json = R"({"trials":63})";
+  i.mode = "headless";
+  i.observer_json = R"({"noise_sd":0.05})";
+  i.software_version = "test";
+  i.stimulus_set_name = "default21";
+  i.stimulus_set_hash = "abc123";
+  i.walkers_json = R"([{"id":"M1"},{"id":"M2"},{"id":"F1"},{"id":"F2"}])";
+  return i;
+}
+
+std::vector<PlannedScreen> make_plan(int n) {
+  std::vector<PlannedScreen> plan;
+  PlannedScreen pr;
+  pr.slot = 0;
+  pr.practice = true;
+  pr.walkers = {"F2", "F1", "M2", "M1"};
+  pr.phases = {0.9, 0.8, 0.7, 0.6};
+  plan.push_back(pr);
+  for (int s = 0; s < n; ++s) {
+    PlannedScreen p;
+    p.slot = s;
+    p.walkers = {"M1", "M2", "F1", "F2"};
+    p.phases = {0.1 * s, 0.25, 0.5, 0.75};
+    plan.push_back(p);
+  }
+  return plan;
+}
+
+AttemptRecord make_attempt(int trial, int attempt, Outcome o) {
+  AttemptRecord a;
+  a.trial = trial;
+  a.attempt = attempt;
+  a.slot = trial - 1 + attempt - 1;
+  a.walkers = {"M1", "M2", "F1", "F2"};
+  a.phases = {0.1, 0.2, 0.3, 0.4};
+  a.outcome = o;
+  a.onset_s = 1.5 + trial;
+  if (o == Outcome::answered) {
+    a.chosen_1 = "M2";
+    a.chosen_2 = "F1";
+    a.first_click_s = 0.8;
+    a.second_click_s = 1.9;
+    a.input_method = "mouse";
+  }
+  a.frames_drawn = 600;
+  a.frames_dropped = 2;
+  a.longest_frame_s = 0.034;
+  a.ended_at = utc_now_iso8601();
+  return a;
+}
+
+}  // namespace
+
+TEST(SessionDb, RoundTripSessionPlanAttemptsEvents) {
+  TempDir t;
+  SessionInfo info = make_info("P01");
+  auto plan = make_plan(5);
+  {
+    auto db = SessionDb::create(t.file("s.sqlite"), info, plan);
+    ASSERT_TRUE(db.ok()) << db.error().to_string();
+    EXPECT_EQ(db->schema_version(), latest_schema_version());
+    ASSERT_TRUE(db->append_attempt(make_attempt(1, 1, Outcome::timeout)).ok());
+    ASSERT_TRUE(db->append_attempt(make_attempt(1, 2, Outcome::answered)).ok());
+    ASSERT_TRUE(db->append_event({3.25, utc_now_iso8601(), "focus_lost", "window"}).ok());
+    ASSERT_TRUE(db->set_display("Mesa", "llvmpipe", 1920, 1080, 59.9).ok());
+    ASSERT_TRUE(db->set_status(SessionStatus::completed, "2026-12-13T10:00:00.000Z").ok());
+  }
+  auto db = SessionDb::open_read_only(t.file("s.sqlite"));
+  ASSERT_TRUE(db.ok()) << db.error().to_string();
+  auto s = db->session();
+  ASSERT_TRUE(s.ok()) << s.error().to_string();
+  EXPECT_EQ(s->uuid, info.uuid);
+  EXPECT_EQ(s->participant, "P01");
+  EXPECT_EQ(s->status, SessionStatus::completed);
+  EXPECT_EQ(s->ended_at, "2026-12-13T10:00:00.000Z");
+  EXPECT_EQ(s->seed, 42);
+  EXPECT_EQ(s->design, "balanced");
+  EXPECT_EQ(s->config_json, info.config_json);
+  EXPECT_EQ(s->observer_json, info.observer_json);
+  EXPECT_EQ(s->demographics_json, "");
+  EXPECT_EQ(s->gl_renderer, "llvmpipe");
+  EXPECT_EQ(s->screen_width, 1920);
+  EXPECT_DOUBLE_EQ(s->refresh_hz, 59.9);
+  EXPECT_EQ(s->stimulus_set_hash, "abc123");
+  EXPECT_EQ(s->walkers_json, info.walkers_json);
+
+  auto p = db->plan();
+  ASSERT_TRUE(p.ok());
+  ASSERT_EQ(p->size(), plan.size());
+  for (size_t i = 0; i < plan.size(); ++i) {
+    EXPECT_EQ((*p)[i].slot, plan[i].slot);
+    EXPECT_EQ((*p)[i].practice, plan[i].practice);
+    EXPECT_EQ((*p)[i].walkers, plan[i].walkers);
+    EXPECT_EQ((*p)[i].phases, plan[i].phases);
+  }
+
+  auto a = db->attempts();
+  ASSERT_TRUE(a.ok());
+  ASSERT_EQ(a->size(), 2u);
+  EXPECT_EQ((*a)[0].outcome, Outcome::timeout);
+  EXPECT_EQ((*a)[0].chosen_1, "");
+  EXPECT_FALSE((*a)[0].first_click_s.has_value());
+  EXPECT_EQ((*a)[1].outcome, Outcome::answered);
+  EXPECT_EQ((*a)[1].attempt, 2);
+  EXPECT_EQ((*a)[1].chosen_1, "M2");
+  EXPECT_EQ((*a)[1].chosen_2, "F1");
+  EXPECT_DOUBLE_EQ(*(*a)[1].second_click_s, 1.9);
+  EXPECT_DOUBLE_EQ(*(*a)[1].onset_s, 2.5);
+  EXPECT_EQ((*a)[1].input_method, "mouse");
+  EXPECT_EQ((*a)[1].frames_dropped, 2);
+  EXPECT_DOUBLE_EQ(*(*a)[1].longest_frame_s, 0.034);
+
+  auto e = db->events();
+  ASSERT_TRUE(e.ok());
+  ASSERT_EQ(e->size(), 1u);
+  EXPECT_EQ((*e)[0].kind, "focus_lost");
+  EXPECT_EQ((*e)[0].detail, "window");
+  EXPECT_DOUBLE_EQ((*e)[0].t_s, 3.25);
+}
+
+TEST(SessionDb, PragmasAreWalAndForeignKeys) {
+  TempDir t;
+  auto db = SessionDb::create(t.file("s.sqlite"), make_info("P"), make_plan(1));
+  ASSERT_TRUE(db.ok());
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db->handle(), "PRAGMA journal_mode", -1, &st, nullptr);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_STREQ(reinterpret_cast<const char*>(sqlite3_column_text(st, 0)), "wal");
+  sqlite3_finalize(st);
+  sqlite3_prepare_v2(db->handle(), "PRAGMA foreign_keys", -1, &st, nullptr);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(st, 0), 1);
+  sqlite3_finalize(st);
+  sqlite3_prepare_v2(db->handle(), "PRAGMA synchronous", -1, &st, nullptr);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(st, 0), 2);  // FULL
+  sqlite3_finalize(st);
+}
+
+TEST(SessionDb, EachAttemptIsVisibleToAnotherConnectionAtOnce) {
+  TempDir t;
+  auto db = SessionDb::create(t.file("s.sqlite"), make_info("P"), make_plan(3));
+  ASSERT_TRUE(db.ok());
+  auto reader = SessionDb::open_read_only(t.file("s.sqlite"));
+  ASSERT_TRUE(reader.ok()) << reader.error().to_string();
+  for (int k = 1; k <= 3; ++k) {
+    ASSERT_TRUE(db->append_attempt(make_attempt(k, 1, Outcome::answered)).ok());
+    auto a = reader->attempts();
+    ASSERT_TRUE(a.ok());
+    EXPECT_EQ(a->size(), size_t(k));
+  }
+}
+
+TEST(SessionDb, AnsweredAttemptWithoutChoiceIsRefusedAndNothingWritten) {
+  TempDir t;
+  auto db = SessionDb::create(t.file("s.sqlite"), make_info("P"), make_plan(3));
+  ASSERT_TRUE(db.ok());
+  AttemptRecord bad = make_attempt(1, 1, Outcome::answered);
+  bad.chosen_2 = "";
+  auto s = db->append_attempt(bad);
+  EXPECT_FALSE(s.ok());
+  EXPECT_EQ(db->attempts()->size(), 0u);
+  // A duplicate (trial, attempt) is refused too.
+  ASSERT_TRUE(db->append_attempt(make_attempt(1, 1, Outcome::answered)).ok());
+  EXPECT_FALSE(db->append_attempt(make_attempt(1, 1, Outcome::answered)).ok());
+}
+
+TEST(SessionDb, CreateRefusesExistingFile) {
+  TempDir t;
+  { std::ofstream(t.file("x.sqlite")) << "keep me"; }
+  auto db = SessionDb::create(t.file("x.sqlite"), make_info("P"), make_plan(1));
+  ASSERT_FALSE(db.ok());
+  EXPECT_NE(db.error().message.find("already exists"), std::string::npos);
+  std::ifstream in(t.file("x.sqlite"));
+  std::string content;
+  std::getline(in, content);
+  EXPECT_EQ(content, "keep me");
+}
+
+TEST(SessionDb, TextFileIsNotADatabase) {
+  TempDir t;
+  { std::ofstream(t.file("notes.sqlite")) << "participant P01 was tired\nsecond line of notes that is long\n"; }
+  auto db = SessionDb::open_read_only(t.file("notes.sqlite"));
+  ASSERT_FALSE(db.ok());
+  EXPECT_EQ(db.error().file, t.file("notes.sqlite"));
+  EXPECT_NE(db.error().message.find("not an SQLite database"), std::string::npos) << db.error().to_string();
+  auto w = SessionDb::open_for_append(t.file("notes.sqlite"));
+  ASSERT_FALSE(w.ok());
+  EXPECT_NE(w.error().message.find("not an SQLite database"), std::string::npos) << w.error().to_string();
+}
+
+TEST(SessionDb, EmptyFileIsNotASessionDatabase) {
+  TempDir t;
+  { std::ofstream(t.file("empty.sqlite")); }
+  auto db = SessionDb::open_read_only(t.file("empty.sqlite"));
+  ASSERT_FALSE(db.ok());
+  EXPECT_NE(db.error().message.find("not a plm session database"), std::string::npos) << db.error().to_string();
+}
+
+TEST(SessionDb, MissingFileIsReported) {
+  TempDir t;
+  auto db = SessionDb::open_read_only(t.file("nope.sqlite"));
+  ASSERT_FALSE(db.ok());
+  EXPECT_NE(db.error().message.find("no such"), std::string::npos);
+  EXPECT_FALSE(fs::exists(t.file("nope.sqlite")));
+}
+
+TEST(SessionDb, TruncatedFileIsCorrupt) {
+  TempDir t;
+  {
+    auto db = SessionDb::create(t.file("s.sqlite"), make_info("P"), make_plan(400));
+    ASSERT_TRUE(db.ok());
+    for (int k = 1; k <= 200; ++k) ASSERT_TRUE(db->append_attempt(make_attempt(k, 1, Outcome::answered)).ok());
+  }  // closing checkpoints the WAL into the main file
+  ASSERT_FALSE(fs::exists(t.file("s.sqlite-wal")));
+  auto size = fs::file_size(t.file("s.sqlite"));
+  ASSERT_GT(size, 8 * 4096u);
+  fs::resize_file(t.file("s.sqlite"), size / 2);
+  auto db = SessionDb::open_read_only(t.file("s.sqlite"));
+  ASSERT_FALSE(db.ok());
+  EXPECT_NE(db.error().message.find("corrupt"), std::string::npos) << db.error().to_string();
+}
+
+TEST(SessionDb, NewerSchemaVersionIsRefused) {
+  TempDir t;
+  {
+    auto db = SessionDb::create(t.file("s.sqlite"), make_info("P"), make_plan(1));
+    ASSERT_TRUE(db.ok());
+    ASSERT_EQ(sqlite3_exec(db->handle(), "PRAGMA user_version=7", nullptr, nullptr, nullptr), SQLITE_OK);
+  }
+  auto db = SessionDb::open_read_only(t.file("s.sqlite"));
+  ASSERT_FALSE(db.ok());
+  EXPECT_EQ(db.error().message,
+            "schema version 7 is newer than this build (" + std::to_string(latest_schema_version()) + ")");
+  EXPECT_FALSE(SessionDb::open_for_append(t.file("s.sqlite")).ok());
+}
+
+TEST(SessionDb, MergedFileHoldsSeveralSessions) {
+  TempDir t;
+  std::vector<std::string> uuids;
+  for (int k = 0; k < 3; ++k) {
+    SessionInfo info = make_info("P0" + std::to_string(k));
+    uuids.push_back(info.uuid);
+    auto db = SessionDb::create(t.file("s" + std::to_string(k) + ".sqlite"), info, make_plan(2));
+    ASSERT_TRUE(db.ok());
+    for (int a = 1; a <= k + 1; ++a) ASSERT_TRUE(db->append_attempt(make_attempt(a, 1, Outcome::answered)).ok());
+    ASSERT_TRUE(db->append_event({1.0, "", "pause", ""}).ok());
+  }
+  auto merged = SessionDb::create_empty(t.file("merged.sqlite"));
+  ASSERT_TRUE(merged.ok()) << merged.error().to_string();
+  for (int k = 0; k < 3; ++k) {
+    auto src = SessionDb::open_read_only(t.file("s" + std::to_string(k) + ".sqlite"));
+    ASSERT_TRUE(src.ok());
+    ASSERT_TRUE(src->copy_into(*merged).ok());
+  }
+  // Merging a session twice keeps it once.
+  auto again = SessionDb::open_read_only(t.file("s1.sqlite"));
+  ASSERT_TRUE(again->copy_into(*merged).ok());
+
+  auto all = merged->session_uuids();
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all->size(), 3u);
+  auto only = merged->session();
+  ASSERT_FALSE(only.ok());
+  EXPECT_NE(only.error().message.find("3 sessions"), std::string::npos);
+  for (int k = 0; k < 3; ++k) {
+    auto s = merged->session(uuids[k]);
+    ASSERT_TRUE(s.ok());
+    EXPECT_EQ(s->participant, "P0" + std::to_string(k));
+    EXPECT_EQ(merged->attempts(uuids[k])->size(), size_t(k + 1));
+    EXPECT_EQ(merged->plan(uuids[k])->size(), 3u);
+    EXPECT_EQ(merged->events(uuids[k])->size(), 1u);
+  }
+  EXPECT_FALSE(merged->session("no-such-uuid").ok());
+}
+
+TEST(SessionDb, Uuid4Format) {
+  std::string u = new_uuid();
+  ASSERT_EQ(u.size(), 36u);
+  EXPECT_EQ(u[14], '4');
+  EXPECT_NE(u, new_uuid());
+}
