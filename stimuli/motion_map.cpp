@@ -7,11 +7,7 @@
 #include "stimuli/png.h"
 
 namespace plm {
-namespace {
-
-// Global joint positions of every frame in the frame's own root-centred,
-// heading-free frame: column f holds joint k at rows 3k..3k+2.
-Eigen::MatrixXd normalized_positions(const Clip& clip) {
+Eigen::MatrixXd pose_features(const Clip& clip) {
   const int n = clip.frame_count();
   const int J = clip.skeleton.joint_count();
   Eigen::MatrixXd P(3 * J, n);
@@ -29,46 +25,54 @@ Eigen::MatrixXd normalized_positions(const Clip& clip) {
   return P;
 }
 
-}  // namespace
+double feature_distance(const Eigen::MatrixXd& A, Eigen::Index i, const Eigen::MatrixXd& B, Eigen::Index j) {
+  const Eigen::Index J = A.rows() / 3;
+  if (J == 0) return 0.0;
+  const double* a = A.col(i).data();
+  const double* b = B.col(j).data();
+  double s = 0.0;
+  for (Eigen::Index k = 0; k < 3 * J; k += 3) {
+    const double dx = a[k] - b[k], dy = a[k + 1] - b[k + 1], dz = a[k + 2] - b[k + 2];
+    s += std::sqrt(dx * dx + dy * dy + dz * dz);
+  }
+  return s / static_cast<double>(J);
+}
 
 Eigen::MatrixXd motion_map(const Clip& a, const Clip& b) {
-  const Eigen::MatrixXd A = normalized_positions(a);
-  const Eigen::MatrixXd B = normalized_positions(b);
-  const int J = a.skeleton.joint_count();
-  Eigen::MatrixXd M(A.cols(), B.cols());
-  if (J == 0 || J != b.skeleton.joint_count()) return Eigen::MatrixXd::Zero(A.cols(), B.cols());
-  for (Eigen::Index j = 0; j < B.cols(); ++j) {
-    for (Eigen::Index i = 0; i < A.cols(); ++i) {
-      double s = 0.0;
-      for (int k = 0; k < J; ++k) s += (A.block<3, 1>(3 * k, i) - B.block<3, 1>(3 * k, j)).norm();
-      M(i, j) = s / J;
-    }
-  }
+  const Eigen::MatrixXd A = pose_features(a);
+  const Eigen::MatrixXd B = pose_features(b);
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(A.cols(), B.cols());
+  // Different skeletons have no joint-to-joint correspondence: nothing to compare.
+  if (A.rows() == 0 || A.rows() != B.rows()) return M;
+  for (Eigen::Index j = 0; j < B.cols(); ++j)
+    for (Eigen::Index i = 0; i < A.cols(); ++i) M(i, j) = feature_distance(A, i, B, j);
   return M;
 }
 
-Status write_motion_map_png(const Eigen::MatrixXd& map, const std::string& path, const MotionMapLines& lines) {
+RgbImage render_motion_map(const Eigen::MatrixXd& map, const MotionMapLines& lines) {
+  RgbImage img;
   const int rows = static_cast<int>(map.rows()), cols = static_cast<int>(map.cols());
-  if (rows == 0 || cols == 0) return InputError{path, "", "motion map is empty"};
-  if (!map.allFinite()) return InputError{path, "", "motion map holds non-finite values"};
+  if (rows == 0 || cols == 0) return img;
   // Small maps (30 Hz clips) are enlarged by whole pixels so they stay readable.
   const int scale = std::max(1, 512 / std::max(rows, cols));
   const int w = cols * scale, h = rows * scale;
   const double lo = map.minCoeff(), hi = map.maxCoeff();
   const double range = hi > lo ? hi - lo : 1.0;
-  std::vector<unsigned char> rgb(3ull * w * h);
+  img.width = w;
+  img.height = h;
+  img.rgb.resize(3ull * w * h);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const auto c = colormap((map(y / scale, x / scale) - lo) / range);
-      std::copy(c.begin(), c.end(), rgb.begin() + 3 * (static_cast<size_t>(y) * w + x));
+      std::copy(c.begin(), c.end(), img.rgb.begin() + 3 * (static_cast<size_t>(y) * w + x));
     }
-  // Draws j = i + offset (in frames) as a one-pixel-wide line per image row.
+  // Draws column j = i + offset (in frames) for every row i, one pixel wide.
   auto draw = [&](double offset, std::array<unsigned char, 3> colour) {
     for (int y = 0; y < h; ++y) {
       const double i = (y + 0.5) / scale;
       const int x = static_cast<int>(std::floor((i + offset) * scale));
       if (x < 0 || x >= w) continue;
-      std::copy(colour.begin(), colour.end(), rgb.begin() + 3 * (static_cast<size_t>(y) * w + x));
+      std::copy(colour.begin(), colour.end(), img.rgb.begin() + 3 * (static_cast<size_t>(y) * w + x));
     }
   };
   if (lines.period_frames) {
@@ -76,7 +80,14 @@ Status write_motion_map_png(const Eigen::MatrixXd& map, const std::string& path,
     draw(-*lines.period_frames, {40, 90, 255});
   }
   if (lines.blend_offset_frames) draw(*lines.blend_offset_frames, {255, 40, 40});
-  return write_png_rgb(path, w, h, rgb);
+  return img;
+}
+
+Status write_motion_map_png(const Eigen::MatrixXd& map, const std::string& path, const MotionMapLines& lines) {
+  if (map.size() == 0) return InputError{path, "", "motion map is empty"};
+  if (!map.allFinite()) return InputError{path, "", "motion map holds non-finite values"};
+  const RgbImage img = render_motion_map(map, lines);
+  return write_png_rgb(path, img.width, img.height, img.rgb);
 }
 
 }  // namespace plm
