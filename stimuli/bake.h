@@ -1,0 +1,57 @@
+#pragma once
+// Baking a stimulus set from motion capture: a manifest lists BVH takes with
+// ids, labels and import options; each take is imported, retargeted onto the
+// mannequin, looped (period detection + blend) and stored as one Walker.
+//
+// Manifest (JSON, documented in docs/plm-stimuli.md):
+//   {"name": "my-set", "mocap_root": "optional/base/dir",
+//    "walkers": [{"id": "C07a", "label": "unknown", "file": "cmu-mb/07_01.bvh",
+//                 "units": "auto|cm|m|in|cmu", "up": "y|z",
+//                 "first_frame": 1, "last_frame": -1, "joint_map": "map.json"}]}
+// Relative paths are relative to the manifest's folder; "file" and
+// "joint_map" are relative to mocap_root when it is given.
+#include <string>
+#include <vector>
+
+#include "stimuli/bvh_import.h"
+#include "stimuli/clip.h"
+#include "stimuli/result.h"
+#include "stimuli/stimulus_set.h"
+
+namespace plm {
+
+struct ManifestEntry {
+  std::string id;
+  std::string label;          // "" when not given
+  std::string file;           // as written in the manifest
+  std::string path;           // resolved path of the BVH file
+  std::string joint_map;      // as written, "" = detect the convention from the joint names
+  std::string joint_map_path; // resolved, "" when not given
+  BvhImportOptions options;   // units, up axis, frame range
+};
+
+struct Manifest {
+  std::string path;  // the manifest file itself (for error messages)
+  std::string name;  // the set's name
+  std::vector<ManifestEntry> walkers;
+};
+
+// Reads and validates a manifest; errors name the manifest and the key
+// ("M.json:key walkers[2].units: unknown units 'ft' ..."). Does not open the BVH files.
+Result<Manifest> load_manifest(const std::string& path);
+
+// A BVH take on the mannequin, in the world frame (not yet looped): import,
+// joint map (detected, or loaded from joint_map_path when not empty), retarget.
+// `convention` receives the joint-map convention used when not null.
+Result<Clip> import_walk_on_mannequin(const std::string& bvh_path, const BvhImportOptions& options,
+                                      const std::string& joint_map_path = "",
+                                      std::string* convention = nullptr);
+
+// One manifest entry baked into a looping walker (loop frames, period, seam error,
+// source = {"file", "options"}).
+Result<Walker> bake_walker(const ManifestEntry& entry);
+
+// Every entry of the manifest, in order; stops at the first failure.
+Result<StimulusSet> bake_manifest(const Manifest& manifest);
+
+}  // namespace plm

@@ -1,0 +1,127 @@
+// plm-stimuli: bake stimulus sets from BVH, write the built-in set, show a
+// set's table, draw motion maps. Parsing here; the work is in the library.
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <iostream>
+#include <optional>
+
+#include "plm/version.h"
+#include "stimuli/bake.h"
+#include "stimuli/procedural_walker.h"
+#include "stimuli/stimulus_info.h"
+
+namespace {
+
+// Bad input: one line on stderr, exit code 2.
+int fail(const plm::InputError& e) {
+  std::cerr << e.to_string() << "\n";
+  return 2;
+}
+
+int save(const plm::StimulusSet& set, const std::string& out) {
+  auto s = plm::save_stimulus_set(set, out);
+  if (!s) return fail(s.error());
+  std::cout << "wrote " << out << " (" << set.walkers.size() << " walkers, hash " << set.hash << ")\n";
+  return 0;
+}
+
+bool is_subcommand(const std::string& s) {
+  return s == "builtin" || s == "info" || s == "bake" || s == "motion-map";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"plm-stimuli: prepare walking stimuli (bake BVH takes into a looping stimulus set on the "
+               "mannequin, write the built-in set, show a set, draw motion maps)"};
+  app.set_version_flag("--version", std::string("plm-stimuli ") + plm::kVersion);
+  app.require_subcommand(1);
+
+  std::string builtin_name, out;
+  auto* builtin = app.add_subcommand("builtin", "write a built-in procedural set (default21) to a file");
+  builtin->add_option("name", builtin_name, "built-in set name (default21)")->required();
+  builtin->add_option("--out", out, "stimulus-set file to write")->required();
+
+  std::string info_set;
+  auto* info = app.add_subcommand("info", "print a set's walkers (id, label, period, frames, seam error) and hash");
+  info->add_option("set", info_set, "stimulus-set file or built-in set name")->required();
+
+  std::string manifest;
+  auto* bake = app.add_subcommand("bake", "bake the BVH takes of a manifest into a stimulus set");
+  bake->add_option("--manifest", manifest, "manifest JSON (see docs/plm-stimuli.md)")->required();
+  bake->add_option("--out", out, "stimulus-set file to write")->required();
+
+  std::string map_a, map_b, map_set, map_out;
+  auto* mm = app.add_subcommand("motion-map", "draw the motion map of A against itself or against B as a PNG");
+  mm->add_option("a", map_a, "walker id of --stimuli, or a BVH file")->required();
+  mm->add_option("b", map_b, "second walker id or BVH file (optional)");
+  mm->add_option("--stimuli", map_set, "stimulus-set file or built-in set name holding the walkers");
+  mm->add_option("--out", map_out, "PNG to write")->required();
+
+  // CLI11 would report a mistyped subcommand as a missing one; name it instead.
+  if (argc > 1 && argv[1][0] != '-' && !is_subcommand(argv[1])) {
+    std::cerr << "plm-stimuli: unknown subcommand '" << argv[1]
+              << "' (expected builtin, info, bake or motion-map; see plm-stimuli --help)\n";
+    return 2;
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "plm-stimuli: " << e.what() << " (see plm-stimuli --help)\n";
+    return 2;
+  }
+
+  try {
+    if (*builtin) {
+      auto set = plm::builtin_stimulus_set(builtin_name);
+      if (!set) return fail(set.error());
+      return save(*set, out);
+    }
+    if (*info) {
+      auto set = plm::open_stimulus_set(info_set);
+      if (!set) return fail(set.error());
+      std::cout << plm::format_stimulus_set_info(*set);
+      return 0;
+    }
+    if (*bake) {
+      auto m = plm::load_manifest(manifest);
+      if (!m) return fail(m.error());
+      auto set = plm::bake_manifest(*m);
+      if (!set) return fail(set.error());
+      return save(*set, out);
+    }
+    if (*mm) {
+      std::optional<plm::StimulusSet> set;
+      if (!map_set.empty()) {
+        auto s = plm::open_stimulus_set(map_set);
+        if (!s) return fail(s.error());
+        set = std::move(*s);
+      }
+      auto a = plm::motion_map_clip(map_a, set ? &*set : nullptr);
+      if (!a) return fail(a.error());
+      std::optional<plm::Clip> b;
+      if (!map_b.empty()) {
+        auto c = plm::motion_map_clip(map_b, set ? &*set : nullptr);
+        if (!c) return fail(c.error());
+        b = std::move(*c);
+      }
+      std::string what;
+      auto s = plm::write_motion_map_figure(*a, b ? &*b : nullptr, map_out, &what);
+      if (!s) return fail(s.error());
+      std::cout << "wrote " << map_out << ": " << what << "\n";
+      return 0;
+    }
+  } catch (const std::exception& e) {
+    // Not bad input: a bug. Still one line, but a distinct exit code.
+    std::cerr << "plm-stimuli: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 2;
+}
