@@ -131,6 +131,7 @@ struct PeriodEstimate {
   double frames = 0;   // sub-frame
   double depth = 0;    // mean distance at the valley, metres
   double contrast = 0; // valley depth / distance at half the period (small = clean valley)
+  double half = 0;     // mean distance at half the period: how much the body moves, metres
 };
 
 // Period of the stretch [first, last]: the lowest valley of the lag profile c(L) between lo and
@@ -178,6 +179,7 @@ std::optional<PeriodEstimate> estimate_period(const LagTable& t, int first, int 
   e.depth = c0 - 0.25 * (cm - cp) * delta;
   const double half = c[std::max(1, static_cast<int>(std::lround(best / 2.0)))];
   e.contrast = half > 0 ? e.depth / half : 1.0;
+  e.half = half;
   return e;
 }
 
@@ -270,6 +272,22 @@ Result<GaitLoop> make_gait_loop(const Clip& clip, const GaitLoopOptions& options
 
   const std::string span = "frames " + std::to_string(r0) + ".." + std::to_string(r1);
   auto coarse = estimate_period(table, r0, r1, lo, hi);
+  if (!by_hand && (!coarse || coarse->contrast > 0.5)) {
+    // Mostly not walking (long stands, a kick, a crouch): look for the cleanest valley in
+    // windows of 1.5 times the longest period instead of over the whole take.
+    // Only windows where the body moves about as much as in the liveliest one count, so a
+    // stand (which repeats trivially) does not win.
+    const int window = static_cast<int>(1.5 * hi);
+    std::vector<PeriodEstimate> found;
+    double most = 0;
+    for (int w0 = r0; w0 + lo + 2 < r1; w0 += std::max(1, lo / 2))
+      if (auto e = estimate_period(table, w0, std::min(r1, w0 + window), lo, hi)) {
+        found.push_back(*e);
+        most = std::max(most, e->half);
+      }
+    for (const PeriodEstimate& e : found)
+      if (e.half >= 0.5 * most && (!coarse || e.contrast < coarse->contrast)) coarse = e;
+  }
   if (!coarse)
     return refuse(span, "no gait cycle between " + fmt(options.min_period_s) + " and " +
                             fmt(options.max_period_s) + " s: the clip is shorter than one cycle or does not repeat");

@@ -325,3 +325,131 @@ TEST(GaitLoop, RefusesStandingStillAndBadInput) {
 
 }  // namespace
 }  // namespace plm
+
+// ---- Real motion capture (the shared mocap folder) ----------------------------------------
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "stimuli/bvh_import.h"
+#include "stimuli/joint_map.h"
+#include "stimuli/motion_map.h"
+#include "stimuli/retarget.h"
+
+namespace plm {
+namespace {
+
+struct ManifestRow {
+  std::string path, motion;
+};
+
+// path and motion (the first word of the 7th column) of every MANIFEST.csv row; the columns
+// before the motion are never quoted.
+std::vector<ManifestRow> manifest_rows() {
+  std::vector<ManifestRow> rows;
+  std::ifstream in(std::string(PLM_MOCAP_DIR) + "/MANIFEST.csv");
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<std::string> cols;
+    std::stringstream s(line);
+    std::string c;
+    for (int k = 0; k < 7 && std::getline(s, c, ','); ++k) cols.push_back(c);
+    if (cols.size() < 7) continue;
+    rows.push_back({cols[0], cols[6].substr(0, cols[6].find(' '))});
+  }
+  return rows;
+}
+
+bool is_straight_walk(const std::string& m) {
+  return m == "walk" || m == "walk_slow" || m == "walk_brisk" || m == "walk_exaggerated_stride" ||
+         m.rfind("walk_style_", 0) == 0;
+}
+
+// Import (skipping CMU's added T-pose, and 07_12's zero frame), retarget onto the mannequin.
+Result<Clip> mannequin_clip(const std::string& rel) {
+  const std::string path = std::string(PLM_MOCAP_DIR) + "/" + rel;
+  BvhImportOptions o;
+  if (rel.rfind("cmu-mb/", 0) == 0) o.first_frame = rel.find("07_12") != std::string::npos ? 2 : 1;
+  auto bvh = import_bvh(path, o);
+  if (!bvh) return bvh.error();
+  auto map = detect_joint_map(bvh->clip.skeleton, path);
+  if (!map) return map.error();
+  return retarget_to_mannequin(bvh->clip, *map);
+}
+
+bool have_mocap() { return std::filesystem::exists(std::string(PLM_MOCAP_DIR) + "/MANIFEST.csv"); }
+
+TEST(GaitLoopRealData, EveryStraightWalkLoops) {
+  if (!have_mocap()) GTEST_SKIP() << "shared mocap folder not found at " << PLM_MOCAP_DIR;
+  int walks = 0;
+  std::printf("%-42s %9s %8s %10s %6s\n", "file", "period_s", "frames", "stretch", "seam");
+  for (const ManifestRow& row : manifest_rows()) {
+    if (!is_straight_walk(row.motion)) continue;
+    ++walks;
+    auto clip = mannequin_clip(row.path);
+    ASSERT_TRUE(clip.ok()) << clip.error().to_string();
+    auto loop = make_gait_loop(*clip);
+    ASSERT_TRUE(loop.ok()) << row.path << ": " << loop.error().to_string();
+    std::printf("%-42s %9.3f %8d %5d..%-4d %6.2f\n", row.path.c_str(), loop->period_s, loop->loop.frame_count(),
+                loop->stretch_first, loop->stretch_last, loop->seam_error);
+    EXPECT_GE(loop->period_s, 0.8) << row.path;
+    EXPECT_LE(loop->period_s, 1.6) << row.path;
+    EXPECT_LE(loop->seam_error, 2.0) << row.path;
+    EXPECT_LE(seam_error(loop->loop), 2.0) << row.path;
+  }
+  EXPECT_GE(walks, 20);
+}
+
+TEST(GaitLoopRealData, RunAndStartStopTakesLoopPlausiblyOrRefuseClearly) {
+  if (!have_mocap()) GTEST_SKIP() << "shared mocap folder not found at " << PLM_MOCAP_DIR;
+  for (const char* rel : {"cmu-mb/09_01.bvh", "cmu-max/131_01.bvh", "cmu-max/131_02.bvh",
+                          "misc/bvh11_scaled_131_01.bvh", "cmu-mb/09_12.bvh", "cmu-mb/03_01.bvh"}) {
+    auto clip = mannequin_clip(rel);
+    ASSERT_TRUE(clip.ok()) << clip.error().to_string();
+    auto loop = make_gait_loop(*clip);
+    if (loop.ok()) {
+      std::printf("%-32s looped: period %.3f s, stretch %d..%d, seam %.2f\n", rel, loop->period_s,
+                  loop->stretch_first, loop->stretch_last, loop->seam_error);
+      EXPECT_GE(loop->period_s, 0.6) << rel;
+      EXPECT_LE(loop->period_s, 2.0) << rel;
+      EXPECT_LE(loop->seam_error, 2.0) << rel;
+    } else {
+      std::printf("%-32s refused: %s\n", rel, loop.error().to_string().c_str());
+      EXPECT_GT(loop.error().message.size(), 20u) << rel;
+    }
+  }
+}
+
+TEST(GaitLoopRealData, TooShortRealWalkIsRefused) {
+  if (!have_mocap()) GTEST_SKIP() << "shared mocap folder not found at " << PLM_MOCAP_DIR;
+  auto clip = mannequin_clip("cmu-mb/07_01.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.error().to_string();
+  ASSERT_TRUE(make_gait_loop(*clip).ok());
+  clip->frames.resize(140);  // 1.08 cycles of 1.08 s
+  auto loop = make_gait_loop(*clip);
+  ASSERT_FALSE(loop.ok());
+  EXPECT_NE(loop.error().message.find("cycle"), std::string::npos) << loop.error().to_string();
+}
+
+TEST(GaitLoopRealData, MotionMapOfCmuWalkHasValleysOnePeriodApart) {
+  if (!have_mocap()) GTEST_SKIP() << "shared mocap folder not found at " << PLM_MOCAP_DIR;
+  auto clip = mannequin_clip("cmu-mb/07_01.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.error().to_string();
+  auto loop = make_gait_loop(*clip);
+  ASSERT_TRUE(loop.ok()) << loop.error().to_string();
+  const Eigen::MatrixXd M = motion_map(*clip, *clip);
+  const int P = static_cast<int>(std::lround(loop->period_frames));
+  double at_period = 0, at_half = 0;
+  int n = 0;
+  for (int i = 0; i + P < M.rows(); ++i, ++n) at_period += M(i, i + P), at_half += M(i, i + P / 2);
+  EXPECT_LT(at_period / n, 0.3 * at_half / n);
+  const std::string png = testing::TempDir() + "plm_07_01_motion_map.png";
+  ASSERT_TRUE(write_motion_map_png(M, png, {loop->period_frames, {}}).ok());
+  EXPECT_GT(std::filesystem::file_size(png), 1000u);
+  std::remove(png.c_str());
+}
+
+}  // namespace
+}  // namespace plm
