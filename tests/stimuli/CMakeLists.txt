@@ -1,2 +1,10 @@
 file(GLOB PLM_STIMULI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 plm_add_test(stimuli_tests SOURCES ${PLM_STIMULI_TESTS} LIBS plm_stimuli)
+
+if(PLM_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  # Gait-loop construction on the shared real walks (skips when the folder is absent).
+  add_executable(gait_bench gait_bench.cpp)
+  target_link_libraries(gait_bench PRIVATE plm_stimuli benchmark::benchmark)
+  target_compile_definitions(gait_bench PRIVATE PLM_MOCAP_DIR="${PLM_MOCAP_DIR}")
+endif()
