@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <random>
 
+#include <sqlite3.h>
+
 namespace plm::analysis::testing {
 
 Eigen::MatrixXd planted_two_groups(int n, int group_a, std::uint64_t seed) {
@@ -85,6 +87,8 @@ std::string write_session(const std::string& path, const schema::SessionInfo& in
   std::vector<schema::PlannedScreen> plan;
   auto db = schema::SessionDb::create(path, info, plan);
   if (!db) return db.error().to_string();
+  // Test fast path: the data is thrown away, so skip the per-trial fsync.
+  sqlite3_exec(db->handle(), "PRAGMA synchronous=OFF", nullptr, nullptr, nullptr);
   int slot = 0;
   double clock = 0;
   for (size_t t = 0; t < choices.size(); ++t) {

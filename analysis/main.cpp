@@ -1,0 +1,147 @@
+// plm-analyze: session databases -> difference matrix, analysis, figures, report.
+//   plm-analyze SESSIONS... --out DIR [--include-incomplete] [--exclude P]... [--seed N]
+//   plm-analyze export SESSIONS... --csv FILE
+//   plm-analyze merge SESSIONS... --out all.sqlite
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "analysis/inclusion.h"
+#include "analysis/report_writer.h"
+#include "analysis/session_loader.h"
+#include "analysis/session_merge.h"
+#include "analysis/study_analysis.h"
+#include "analysis/trial_export.h"
+#include "plm/version.h"
+
+namespace pa = plm::analysis;
+
+namespace {
+
+int fail(const plm::InputError& e) {
+  std::cerr << e.to_string() << "\n";
+  return 2;
+}
+
+void warn(const std::vector<std::string>& warnings) {
+  for (const auto& w : warnings) std::cerr << "plm-analyze: warning: " << w << "\n";
+}
+
+// Parses with CLI11; usage errors become one line and exit code 2.
+bool parse(CLI::App& app, int argc, char** argv, int& code) {
+  try {
+    app.parse(argc, argv);
+    return true;
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) {
+      code = app.exit(e);
+    } else {
+      std::cerr << "plm-analyze: " << e.what() << " (see --help)\n";
+      code = 2;
+    }
+    return false;
+  }
+}
+
+int run_export(int argc, char** argv) {
+  CLI::App app{"plm-analyze export: the tidy trial table, one row per attempt (timeouts included)"};
+  app.set_version_flag("--version", plm::kVersion);
+  std::vector<std::string> inputs;
+  std::string csv;
+  app.add_option("sessions", inputs, "session databases and folders of them")->required();
+  app.add_option("--csv", csv, "output CSV file")->required();
+  int code = 0;
+  if (!parse(app, argc, argv, code)) return code;
+  auto study = pa::load_study(inputs);
+  if (!study) return fail(study.error());
+  warn(study->warnings);
+  if (auto s = pa::write_tidy_trials(csv, *study); !s) return fail(s.error());
+  size_t rows = 0;
+  for (const auto& s : study->sessions) rows += s.attempts.size();
+  std::printf("wrote %s: %zu attempts of %zu sessions\n", csv.c_str(), rows, study->sessions.size());
+  return 0;
+}
+
+int run_merge(int argc, char** argv) {
+  CLI::App app{"plm-analyze merge: one database holding every distinct session"};
+  app.set_version_flag("--version", plm::kVersion);
+  std::vector<std::string> inputs;
+  std::string out;
+  app.add_option("sessions", inputs, "session databases and folders of them")->required();
+  app.add_option("--out", out, "the merged database to create (must not exist)")->required();
+  int code = 0;
+  if (!parse(app, argc, argv, code)) return code;
+  auto r = pa::merge_sessions(inputs, out);
+  if (!r) return fail(r.error());
+  warn(r->warnings);
+  std::printf("wrote %s: %d sessions from %d files\n", out.c_str(), r->sessions, r->files);
+  return 0;
+}
+
+int run_analyze(int argc, char** argv) {
+  CLI::App app{
+      "plm-analyze: aggregate session databases into the perceptual difference matrix, analyse it "
+      "(triangle inequality, PCA, k-means, reliability, MDS) and write matrix.json, CSVs, figures and report.html.\n"
+      "Subcommands: 'plm-analyze export SESSIONS... --csv FILE', 'plm-analyze merge SESSIONS... --out all.sqlite'."};
+  app.set_version_flag("--version", plm::kVersion);
+  std::vector<std::string> inputs;
+  std::string out;
+  pa::InclusionOptions inc;
+  pa::AnalysisOptions opt;
+  double max_rt = -1, max_timeouts = -1;
+  app.add_option("sessions", inputs, "session databases (*.sqlite) and folders of them");
+  app.add_option("--out", out, "output folder")->required();
+  app.add_flag("--include-incomplete", inc.include_incomplete, "also count answered trials of aborted/crashed sessions");
+  app.add_option("--exclude", inc.exclude, "leave out a participant (repeatable)");
+  app.add_option("--max-median-rt", max_rt, "exclude participants whose median response time exceeds S seconds");
+  app.add_option("--max-timeout-share", max_timeouts, "exclude participants whose share of timed-out attempts exceeds F");
+  app.add_option("--seed", opt.seed, "seed for k-means, split-half and bootstrap")->capture_default_str();
+  app.add_option("--restarts", opt.kmeans_restarts, "k-means restarts (>= 20)")->capture_default_str()->check(CLI::Range(20, 100000));
+  app.add_option("--split-half", opt.split_half_repeats, "split-half repeats")->capture_default_str()->check(CLI::Range(1, 1000000));
+  app.add_option("--bootstrap", opt.bootstrap_repeats, "bootstrap repeats")->capture_default_str()->check(CLI::Range(1, 1000000));
+  int code = 0;
+  if (!parse(app, argc, argv, code)) return code;
+  if (max_rt >= 0) inc.max_median_rt_s = max_rt;
+  if (max_timeouts >= 0) inc.max_timeout_share = max_timeouts;
+  if (inputs.empty()) return fail({"", "", "plm-analyze: no session databases given (see --help)"});
+
+  auto study = pa::load_study(inputs);
+  if (!study) return fail(study.error());
+  warn(study->warnings);
+  auto sel = pa::select_trials(*study, inc);
+  if (!sel) return fail(sel.error());
+  std::vector<std::string> labels;
+  for (const auto& w : study->walkers) labels.push_back(w.label);
+  const pa::StudyAnalysis a = pa::analyse(static_cast<int>(study->walkers.size()),
+                                          static_cast<int>(sel->participants.size()), sel->choices, labels, opt);
+  const pa::AnalysedStudy s{*study, *sel, a, inc, opt};
+  if (auto w = pa::write_outputs(out, s); !w) return fail(w.error());
+  std::printf("%zu sessions, %zu participants, %zu trials, %zu walkers (%zu sessions excluded)\n", sel->sessions.size(),
+              sel->participants.size(), sel->choices.size(), study->walkers.size(), sel->exclusions.size());
+  std::printf("pairs shown: min %d, median %.1f, max %d; %d never shown\n", a.coverage.min_shown, a.coverage.median_shown,
+              a.coverage.max_shown, a.coverage.missing);
+  std::printf("triangle inequality: %lld of %lld (%.1f %%)\n", a.triangle.satisfied, a.triangle.total,
+              100.0 * a.triangle.fraction);
+  if (a.split_half.available)
+    std::printf("split-half r = %.3f, Spearman-Brown %.3f\n", a.split_half.r, a.split_half.spearman_brown);
+  if (a.agreement.available) {
+    std::printf("k-means vs labels: %d of %d agree; against their label:", a.agreement.agreeing, a.agreement.labelled);
+    for (int i : a.agreement.misplaced) std::printf(" %s", study->walkers[i].id.c_str());
+    std::printf("%s\n", a.agreement.misplaced.empty() ? " none" : "");
+  }
+  std::printf("wrote %s/{matrix.json,difference.csv,shown.csv,chosen.csv,summary.json,report.html,*.png}\n", out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string first = argc > 1 ? argv[1] : "";
+  // Subcommands by their first word; everything else is the analysis.
+  if (first == "export") return run_export(argc - 1, argv + 1);
+  if (first == "merge") return run_merge(argc - 1, argv + 1);
+  return run_analyze(argc, argv);
+}

@@ -1,0 +1,166 @@
+#include "analysis/session_loader.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <unordered_map>
+
+#include <nlohmann/json.hpp>
+
+namespace plm::analysis {
+namespace fs = std::filesystem;
+
+Result<std::vector<std::string>> expand_inputs(const std::vector<std::string>& inputs) {
+  if (inputs.empty()) return InputError{"", "", "no session databases given"};
+  std::vector<std::string> files;
+  for (const std::string& in : inputs) {
+    std::error_code ec;
+    if (!fs::is_directory(in, ec)) {
+      files.push_back(in);
+      continue;
+    }
+    std::vector<std::string> found;
+    for (auto it = fs::recursive_directory_iterator(in, ec); !ec && it != fs::recursive_directory_iterator();
+         it.increment(ec))
+      if (it->is_regular_file(ec) && it->path().extension() == ".sqlite") found.push_back(it->path().string());
+    if (ec) return InputError{in, "", "cannot list folder (" + ec.message() + ")"};
+    if (found.empty()) return InputError{in, "", "no session databases (*.sqlite) in this folder"};
+    std::sort(found.begin(), found.end());
+    files.insert(files.end(), found.begin(), found.end());
+  }
+  return files;
+}
+
+namespace {
+
+// Walker ids and labels from the session's walker metadata (a JSON array of objects).
+Result<std::vector<WalkerInfo>> parse_walkers(const std::string& file, const std::string& text) {
+  nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_array()) return InputError{file, "session walkers", "not a JSON array of walkers"};
+  std::vector<WalkerInfo> w;
+  for (size_t i = 0; i < j.size(); ++i) {
+    const auto& e = j[i];
+    if (!e.is_object() || !e.contains("id") || !e["id"].is_string())
+      return InputError{file, "session walkers[" + std::to_string(i) + "]", "walker without a string id"};
+    WalkerInfo wi{e["id"].get<std::string>(), ""};
+    if (e.contains("label") && e["label"].is_string()) wi.label = e["label"].get<std::string>();
+    w.push_back(wi);
+  }
+  return w;
+}
+
+struct Loader {
+  Study study;
+  std::unordered_map<std::string, int> walker_index;
+  std::unordered_map<std::string, size_t> session_index;  // uuid -> position in study.sessions
+  std::map<std::string, std::vector<std::string>> files_by_hash;
+  std::vector<std::string> hash_order;
+
+  int walker(const std::string& id) {
+    auto it = walker_index.find(id);
+    if (it != walker_index.end()) return it->second;
+    // Not in the set's metadata: keep it (the data is what was shown) but say so.
+    const int k = static_cast<int>(study.walkers.size());
+    study.walkers.push_back({id, ""});
+    walker_index.emplace(id, k);
+    study.warnings.push_back("walker " + id + " appears in trials but not in the stimulus set's walker list");
+    return k;
+  }
+
+  Status add_session(const schema::SessionDb& db, const std::string& file, const std::string& uuid) {
+    auto info = db.session(uuid);
+    if (!info) return info.error();
+    auto& hf = files_by_hash[info->stimulus_set_hash];
+    if (hf.empty()) hash_order.push_back(info->stimulus_set_hash);
+    if (hf.empty() || hf.back() != file) hf.push_back(file);
+    if (study.walkers.empty() && study.sessions.empty()) {
+      auto w = parse_walkers(file, info->walkers_json);
+      if (!w) return w.error();
+      for (const auto& wi : *w) {
+        if (walker_index.count(wi.id)) return InputError{file, "session walkers", "walker id " + wi.id + " repeats"};
+        walker_index.emplace(wi.id, static_cast<int>(study.walkers.size()));
+        study.walkers.push_back(wi);
+      }
+      study.stimulus_set_hash = info->stimulus_set_hash;
+      study.stimulus_set_name = info->stimulus_set_name;
+    } else {
+      info->walkers_json.clear();  // same set: the first session's copy serves
+    }
+    auto rows = db.attempts(uuid);
+    if (!rows) return rows.error();
+    SessionEntry s;
+    s.file = file;
+    s.info = std::move(*info);
+    s.attempts.reserve(rows->size());
+    for (const schema::AttemptRecord& a : *rows) {
+      AttemptRow r;
+      r.practice = a.practice;
+      r.trial = a.trial;
+      r.attempt = a.attempt;
+      r.outcome = a.outcome;
+      for (int k = 0; k < 4; ++k) r.walkers[k] = static_cast<std::int16_t>(walker(a.walkers[k]));
+      if (a.outcome == schema::Outcome::answered) {
+        r.chosen_1 = static_cast<std::int16_t>(walker(a.chosen_1));
+        r.chosen_2 = static_cast<std::int16_t>(walker(a.chosen_2));
+        const bool on_screen = std::count(r.walkers.begin(), r.walkers.end(), r.chosen_1) == 1 &&
+                               std::count(r.walkers.begin(), r.walkers.end(), r.chosen_2) == 1 &&
+                               r.chosen_1 != r.chosen_2;
+        if (!on_screen)
+          return InputError{file, "session " + uuid + " trial " + std::to_string(a.trial) + " attempt " +
+                                      std::to_string(a.attempt),
+                            "chosen pair " + a.chosen_1 + "," + a.chosen_2 + " is not two of the walkers shown"};
+      }
+      r.first_click_s = a.first_click_s ? static_cast<float>(*a.first_click_s) : -1.f;
+      r.second_click_s = a.second_click_s ? static_cast<float>(*a.second_click_s) : -1.f;
+      r.frames_dropped = a.frames_dropped;
+      r.input_method = a.input_method;
+      s.attempts.push_back(std::move(r));
+    }
+    auto seen = session_index.find(uuid);
+    if (seen == session_index.end()) {
+      session_index.emplace(uuid, study.sessions.size());
+      study.sessions.push_back(std::move(s));
+      return Ok{};
+    }
+    // The same session twice (a copy, or a merged file holding it): count it once.
+    SessionEntry& kept = study.sessions[seen->second];
+    std::string w = "session " + uuid + " is in both " + kept.file + " and " + file + "; counted once";
+    if (s.attempts.size() > kept.attempts.size()) {
+      w += " (using " + file + ", which holds more attempts)";
+      kept = std::move(s);
+    }
+    study.warnings.push_back(w);
+    return Ok{};
+  }
+};
+
+}  // namespace
+
+Result<Study> load_study(const std::vector<std::string>& inputs) {
+  auto files = expand_inputs(inputs);
+  if (!files) return files.error();
+  Loader L;
+  for (const std::string& file : *files) {
+    auto db = schema::SessionDb::open_read_only(file);
+    if (!db) return db.error();
+    auto uuids = db->session_uuids();
+    if (!uuids) return uuids.error();
+    if (uuids->empty()) return InputError{file, "session", "the database holds no session"};
+    for (const std::string& u : *uuids)
+      if (auto s = L.add_session(*db, file, u); !s) return s.error();
+    L.study.files.push_back(file);
+  }
+  if (L.hash_order.size() > 1) {
+    // One line naming every set and its files, so the user sees what to split.
+    std::string msg = "mixed stimulus sets (" + std::to_string(L.hash_order.size()) + "):";
+    for (size_t h = 0; h < L.hash_order.size(); ++h) {
+      const auto& fl = L.files_by_hash[L.hash_order[h]];
+      msg += (h ? "; " : " ") + L.hash_order[h].substr(0, 12) + " in ";
+      for (size_t i = 0; i < fl.size(); ++i) msg += (i ? ", " : "") + fl[i];
+    }
+    return InputError{L.files_by_hash[L.hash_order[1]].front(), "stimulus_set_hash", msg};
+  }
+  return std::move(L.study);
+}
+
+}  // namespace plm::analysis
