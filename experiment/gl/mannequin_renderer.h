@@ -1,0 +1,89 @@
+#pragma once
+// Draws the neutral wooden mannequin (plm::mannequin_skeleton()) in one
+// viewport: tapered limb segments, joint spheres and ellipsoid head, chest,
+// pelvis, hands and feet, shaded as varnished wood under a soft key/fill
+// light, standing on a faint floor disc with soft contact shadows.
+// Needs a current OpenGL 3.3 core context for every call but the free
+// functions; one instance per context.
+#include <array>
+#include <vector>
+
+#include "stimuli/forward_kinematics.h"
+#include "stimuli/result.h"
+
+namespace plm {
+
+using Rgb = std::array<float, 3>;  // display colour, each in [0, 1]
+
+// Orbit camera looking at the walker (who faces +Z, stands on y = 0).
+struct ViewCamera {
+  double distance_m = 4.2;        // horizontal distance from the figure's vertical axis
+  double height_m = 1.05;         // eye height above the floor
+  double target_height_m = 0.88;  // height of the point looked at
+  double fov_deg = 30.0;          // vertical field of view
+  double yaw_deg = 30.0;          // 0 = seen from the front, positive = from the figure's left
+};
+
+struct MannequinLook {
+  Rgb background{0.50f, 0.50f, 0.50f};
+  Rgb floor{0.56f, 0.56f, 0.56f};
+  Rgb wood_light{0.80f, 0.63f, 0.43f};
+  Rgb wood_dark{0.60f, 0.42f, 0.25f};
+};
+
+// Pixel rectangle, origin bottom-left (OpenGL viewport convention).
+struct PixelRect {
+  int x = 0, y = 0, w = 0, h = 0;
+};
+
+// Quadrant of screen position p (0 top-left, 1 top-right, 2 bottom-left,
+// 3 bottom-right) in a framebuffer of fb_w by fb_h pixels.
+PixelRect quadrant_rect(int position, int fb_w, int fb_h);
+
+// Screen position (0..3) under a point given in window coordinates (origin
+// top-left, as GLFW reports the cursor) of a window of win_w by win_h; -1
+// outside the window.
+int quadrant_at(double x, double y, int win_w, int win_h);
+
+// Centre of quadrant `position` in window coordinates (origin top-left).
+std::array<double, 2> quadrant_centre(int position, int win_w, int win_h);
+
+class MannequinRenderer {
+ public:
+  MannequinRenderer() = default;
+  MannequinRenderer(const MannequinRenderer&) = delete;
+  MannequinRenderer& operator=(const MannequinRenderer&) = delete;
+  ~MannequinRenderer();  // frees GL objects; the context must still be current
+
+  // Compiles the shaders and uploads the unit meshes. Fails with a message
+  // (file "opengl") when a shader does not compile.
+  Status init();
+
+  // Draws `pose` (global FK pose of the mannequin) into `viewport` with the
+  // given camera. Sets glViewport and depth state itself; does not clear.
+  void draw(const PixelRect& viewport, const GlobalPose& pose, const ViewCamera& camera,
+            const MannequinLook& look);
+
+  // Frees GL objects early (context current). Safe to call twice.
+  void release();
+
+ private:
+  struct Mesh {
+    unsigned vao = 0, vbo = 0, ebo = 0, instances = 0;
+    int index_count = 0;
+  };
+  void build_instances(const GlobalPose& pose);
+  void draw_mesh(const Mesh& mesh, const std::vector<float>& data, int count);
+
+  unsigned body_program_ = 0, floor_program_ = 0;
+  Mesh sphere_, ball_, cylinder_, quad_;
+  // Per-instance data, 20 floats each; sized once in init(), refilled per draw.
+  std::vector<float> sphere_data_, ball_data_, cylinder_data_, floor_data_;
+  int sphere_count_ = 0, ball_count_ = 0, cylinder_count_ = 0, floor_count_ = 0;
+  Rgb floor_colour_{};
+  // Uniform locations.
+  int u_view_proj_ = -1, u_view_ = -1, u_key_ = -1, u_fill_ = -1, u_up_ = -1, u_wood_light_ = -1,
+      u_wood_dark_ = -1, u_floor_view_proj_ = -1, u_half_ = -1;
+};
+
+}  // namespace plm
