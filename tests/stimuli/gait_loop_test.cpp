@@ -398,6 +398,16 @@ TEST(GaitLoopRealData, EveryStraightWalkLoops) {
     EXPECT_LE(loop->period_s, 1.6) << row.path;
     EXPECT_LE(loop->seam_error, 2.0) << row.path;
     EXPECT_LE(seam_error(loop->loop), 2.0) << row.path;
+    // Walk-in-place display frame: facing +Z on average, centred, no forward travel left
+    // (the pelvis still rocks forward and back by a few centimetres within a cycle).
+    EXPECT_NEAR(mean_root_heading(loop->loop), 0.0, 1e-9) << row.path;
+    double zmin = 1e9, zmax = -1e9, mz = 0;
+    for (const Pose& p : loop->loop.frames) {
+      zmin = std::min(zmin, p.root_translation.z()), zmax = std::max(zmax, p.root_translation.z());
+      mz += p.root_translation.z();
+    }
+    EXPECT_LT(zmax - zmin, 0.15) << row.path;
+    EXPECT_NEAR(mz / loop->loop.frame_count(), 0.0, 1e-9) << row.path;
   }
   EXPECT_GE(walks, 20);
 }
