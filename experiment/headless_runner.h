@@ -15,9 +15,9 @@ namespace plm::experiment {
 
 // What the responder does on one trial attempt.
 struct Response {
-  enum Kind { answer, timeout, pause } kind = timeout;
+  enum Kind { answer, timeout, pause, abort } kind = timeout;
   int first = -1, second = -1;  // positions, answer only
-  double first_click_s = 0, second_click_s = 0;  // from onset; pause: when (first_click_s)
+  double first_click_s = 0, second_click_s = 0;  // from onset; pause/abort: when (first_click_s)
   InputMethod method = InputMethod::simulated;
 };
 
@@ -45,15 +45,10 @@ class ReplayResponder : public Responder {
  public:
   explicit ReplayResponder(const std::vector<schema::AttemptRecord>& recorded);
   Response respond(const ScreenState& trial, double time_limit_s) override;
-  // True once the recorded attempts are used up and the recorded session was
-  // not completed: the runner then aborts like the original did.
-  bool exhausted(const ScreenState& s) const;
 
  private:
   std::map<std::tuple<bool, int, int>, schema::AttemptRecord> by_key_;
-  int last_trial_ = 0;
-  bool last_practice_ = false;
-  int last_attempt_ = 0;
+  std::tuple<bool, int, int> last_key_{};
 };
 
 struct HeadlessOptions {
@@ -62,7 +57,7 @@ struct HeadlessOptions {
   double time_scale = 0.0;       // 0: as fast as possible; s > 0: sleep so virtual time runs s x wall time
   double instructions_s = 2.0;   // how long the instruction screen is read
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by a signal) -> abort("signal")
-  ReplayResponder* replay = nullptr;        // for abort-at-end of replays
+  double pause_s = 1.0;          // how long a responder's pause lasts
 };
 
 // Runs until the scheduler finishes. Returns the sink error if one occurred.

@@ -16,6 +16,10 @@ struct PlanRequest {
   long long seed = 0;
   int practice_slots = 0;  // practice screens (slot 0.., practice = true)
   int slots = 0;           // real screens (slot 0.., practice = false)
+  // balanced: screens are optimised in consecutive blocks of this many (the
+  // study's trial count), so that the first `trials` screens are as even as
+  // possible on their own. Must be >= 1.
+  int balance_block = 63;
 };
 
 // The number of real slots generated for a study: the trials plus 2 x trials
@@ -26,9 +30,11 @@ int default_practice_slot_count(const StudyConfig& c);
 // Draws the plan: practice screens first, then real ones. Each screen holds
 // four distinct walkers by position and a start phase per walker in [0, 1).
 //   random:   four distinct walkers uniformly at random, random positions.
-//   balanced: greedily picks the quadruple and position assignment that keep
-//             pair co-occurrence counts and walker-by-position counts as even
-//             as possible; ties broken by the seeded generator.
+//   balanced: per block of balance_block screens, greedily picks the quadruple
+//             and position assignment that keep pair co-occurrence counts and
+//             walker-by-position counts as even as possible (ties broken by the
+//             seeded generator), then improves the block by seeded local search
+//             on the sums of squared pair, appearance and position counts.
 // Deterministic: the same request gives the same plan, and a longer request
 // with the same seed extends a shorter one (the shorter is its prefix).
 // Errors: unknown design, fewer than 4 walkers, duplicate ids.

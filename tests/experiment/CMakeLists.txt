@@ -1,0 +1,31 @@
+# Experiment tests. gl_*_test.cpp need a window (label gui) and go into their
+# own executable, built only with the GL front end.
+file(GLOB PLM_EXPERIMENT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+file(GLOB PLM_EXPERIMENT_GL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gl_*_test.cpp)
+if(PLM_EXPERIMENT_GL_TESTS)
+  list(REMOVE_ITEM PLM_EXPERIMENT_TESTS ${PLM_EXPERIMENT_GL_TESTS})
+endif()
+
+plm_add_test(experiment_test SOURCES ${PLM_EXPERIMENT_TESTS} LIBS plm_experiment)
+# The executable tests run plm-experiment: build it first.
+if(TARGET plm-experiment)
+  add_dependencies(experiment_test plm-experiment)
+endif()
+
+if(PLM_EXPERIMENT_GL_TESTS AND TARGET plm_experiment_gl)
+  add_executable(experiment_gl_test ${PLM_EXPERIMENT_GL_TESTS})
+  target_link_libraries(experiment_gl_test PRIVATE plm_test_common plm_experiment_gl)
+  if(TARGET plm-experiment)
+    add_dependencies(experiment_gl_test plm-experiment)
+  endif()
+  gtest_discover_tests(experiment_gl_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS gui ENVIRONMENT "PLM_BIN_DIR=${CMAKE_BINARY_DIR}")
+endif()
+
+if(PLM_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_executable(experiment_bench experiment_bench.cpp)
+    target_link_libraries(experiment_bench PRIVATE plm_experiment benchmark::benchmark)
+  endif()
+endif()
