@@ -1,6 +1,7 @@
 #include "stimuli/retarget.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <initializer_list>
 
@@ -30,9 +31,16 @@ Quat frame_from(const Vec3& left, const Vec3& up, bool left_primary) {
   return Quat(m).normalized();
 }
 
+// Eyes (Daz's leftEye/rightEye under head) point forward, not along the head.
+bool is_eye(const std::string& name) {
+  std::string n;
+  for (char c : name) n += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return n.find("eye") != std::string::npos;
+}
+
 // Tip of a source joint's bone when the mannequin child has no mapped
 // counterpart: its End Site, else the mean of its children that are not at
-// its own origin, else nothing (returns false).
+// its own origin (eyes skipped), else nothing (returns false).
 bool source_tip(const Skeleton& s, const GlobalPose& g, int j, Vec3& tip) {
   if (s.end_offsets[j].norm() > kTiny) {
     tip = g.positions[j] + g.rotations[j] * s.end_offsets[j];
@@ -41,7 +49,7 @@ bool source_tip(const Skeleton& s, const GlobalPose& g, int j, Vec3& tip) {
   Vec3 sum = Vec3::Zero();
   int n = 0;
   for (int c = j + 1; c < s.joint_count(); ++c) {
-    if (s.parents[c] != j) continue;
+    if (s.parents[c] != j || is_eye(s.names[c])) continue;
     if (s.offsets[c].norm() > kTiny) {
       sum += g.positions[c];
       ++n;
@@ -132,7 +140,9 @@ double median(std::vector<double> v) {
 //     mannequin's rest bone direction onto the source's rest bone direction
 //     (that keeps the source's twist), then swing the result so the bone
 //     points exactly along the source bone of this frame (global frame).
-//  4. Unmapped joints (e.g. Daz has no toe) follow their parent.
+//  4. A mapped leaf without a tip (Daz's head has only eyes below it) turns
+//     with the source joint, aligned as its parent bone; unmapped joints
+//     (Daz has no toe) follow their parent.
 //  5. Local rotations = parent global⁻¹ · global; hemisphere-continuous.
 //  6. Root: source pelvis position × (mannequin leg / source leg); height
 //     shifted so the median over frames of the lowest foot point sits at the
@@ -215,6 +225,11 @@ Result<Clip> retarget_to_mannequin(const Clip& source, const JointMap& map) {
         Vec3 target;
         if (source_bone(s, map, gs, j, target)) q = rotation_between(q * mdir[j], target.normalized()) * q;
         g[j] = q.normalized();
+      } else if (map.source[j] >= 0 && p >= 0 && has_bone[p]) {
+        // A mapped leaf with no tip (Daz's head): its rotation since rest,
+        // aligned as its parent bone is.
+        const int sj = map.source[j];
+        g[j] = (gs.rotations[sj] * gsr.rotations[sj].conjugate() * align[p]).normalized();
       } else {
         g[j] = parent;
       }
