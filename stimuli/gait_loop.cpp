@@ -12,7 +12,6 @@ namespace plm {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kPi = 3.14159265358979323846;
 
 double wrap_angle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
@@ -362,7 +361,7 @@ Result<GaitLoop> make_gait_loop(const Clip& clip, const GaitLoopOptions& options
     double cost = 0;
     int m = 0;
     for (int i = static_cast<int>(std::floor(s - B)); i <= s; ++i) {
-      if (i < first || i + P > last) continue;
+      if (i < first || i + std::ceil(P) > last) continue;
       cost += table.at(i, P), ++m;
     }
     if (m && cost / m < best_cost) best_cost = cost / m, S = s;

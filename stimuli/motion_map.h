@@ -14,7 +14,8 @@ namespace plm {
 // Frame-to-frame distance of two clips on the same skeleton: M(i,j) = distance of frame i of a
 // and frame j of b, here the mean over joints of the Euclidean distance of global joint positions
 // after removing each frame's root horizontal position and heading (metres).
-//   returns  #a.frames by #b.frames, metres
+//   returns  #a.frames by #b.frames, metres (all zero when the joint counts differ: no
+//            joint-to-joint correspondence)
 Eigen::MatrixXd motion_map(const Clip& a, const Clip& b);
 
 // The per-frame features the map compares: global joint positions with the frame's root
