@@ -75,6 +75,11 @@ class Metric {
   nlohmann::json fit = nlohmann::json::object();  // difference, rmse, pearson, ... (informative)
 
   int samples() const { return samples_per_cycle; }
+
+  // Joint names this metric was defined on (the mannequin's when skeleton_joints is empty).
+  std::vector<std::string> joint_names() const;
+  // "" when walkers on `skeleton` can be compared, else what does not match.
+  std::string skeleton_mismatch(const Skeleton& skeleton) const;
 };
 
 }  // namespace plm

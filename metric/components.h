@@ -1,0 +1,17 @@
+#pragma once
+// The paper's distance components (eq. 1–3) per joint, and their weighted sum
+// over the weight groups (left and right share one weight).
+#include "metric/metric.h"
+
+namespace plm {
+
+// Per-joint difference of sample i of a and sample j of b, written to x (#J):
+// angles θ = 2·acos(min(1,|q·q'|)) radians; positions ‖p − p'‖ metres;
+// velocities ‖v − v'‖ m/s.
+void joint_differences(Component component, const WalkerFeatures& a, int i, const WalkerFeatures& b, int j,
+                       double* x);
+
+// Σ_g w_g Σ_{k∈g} F(x_k) of one term; x holds #J per-joint differences.
+double term_distance(const MetricTerm& term, const WeightGroups& groups, const double* x);
+
+}  // namespace plm

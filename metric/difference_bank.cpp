@@ -1,0 +1,112 @@
+#include "metric/difference_bank.h"
+
+#include <Eigen/Core>
+#include <cmath>
+#include <limits>
+
+#include "metric/components.h"
+#include "metric/parallel.h"
+#include "metric/shaping.h"
+
+namespace plm {
+
+PhaseGroupTable concatenate(const std::vector<const PhaseGroupTable*>& parts) {
+  PhaseGroupTable out;
+  if (parts.empty()) return out;
+  out.pairs = parts[0]->pairs;
+  out.phases = parts[0]->phases;
+  for (const auto* p : parts) out.groups += p->groups;
+  out.values.resize(static_cast<size_t>(out.pairs) * out.phases * out.groups);
+  for (int q = 0; q < out.pairs; ++q)
+    for (int f = 0; f < out.phases; ++f) {
+      double* dst = out.values.data() + (static_cast<size_t>(q) * out.phases + f) * out.groups;
+      for (const auto* p : parts) {
+        const double* src = p->row(q, f);
+        for (int g = 0; g < p->groups; ++g) *dst++ = src[g];
+      }
+    }
+  return out;
+}
+
+DifferenceBank::DifferenceBank(const std::vector<WalkerFeatures>& walkers, std::vector<std::pair<int, int>> pairs,
+                               Component component, const WeightGroups& groups, bool store, int threads)
+    : walkers_(walkers), pairs_(std::move(pairs)), component_(component), groups_(groups), threads_(threads) {
+  if (walkers_.empty()) return;
+  samples_ = walkers_[0].samples;
+  joints_ = samples_ > 0 ? static_cast<int>(walkers_[0].rotations[0].size()) : 0;
+  if (!store) return;
+  const size_t block = static_cast<size_t>(samples_) * samples_ * joints_;
+  log_x_.resize(block * pairs_.size());
+  parallel_for(pair_count(), threads_, [&](int p, int) {
+    std::vector<double> x;
+    raw_block(p, x);
+    float* dst = log_x_.data() + block * p;
+    // log x lets any power or scale be applied with one exp per entry later.
+    for (size_t e = 0; e < block; ++e)
+      dst[e] = x[e] > 0 ? static_cast<float>(std::log(x[e])) : -std::numeric_limits<float>::infinity();
+  });
+}
+
+void DifferenceBank::raw_block(int pair, std::vector<double>& x) const {
+  const int n = samples_, J = joints_;
+  x.assign(static_cast<size_t>(n) * n * J, 0.0);
+  const WalkerFeatures& a = walkers_[pairs_[pair].first];
+  const WalkerFeatures& b = walkers_[pairs_[pair].second];
+  std::vector<double> d(J);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      joint_differences(component_, a, i, b, j, d.data());
+      // Sample j of b is matched to sample i of a at phase φ = j − i (mod N).
+      const int phi = ((j - i) % n + n) % n;
+      for (int k = 0; k < J; ++k) x[(static_cast<size_t>(phi) * J + k) * n + i] = d[k];
+    }
+}
+
+std::vector<PhaseGroupTable> DifferenceBank::tables(const std::vector<ShapeSpec>& shapes) const {
+  const int n = samples_, J = joints_, G = groups_.group_count(), S = static_cast<int>(shapes.size());
+  std::vector<PhaseGroupTable> out(S);
+  for (auto& t : out) {
+    t.pairs = pair_count();
+    t.phases = n;
+    t.groups = G;
+    t.values.assign(static_cast<size_t>(t.pairs) * n * G, 0.0);
+  }
+  // A joint may sit in several groups (labs can overlap groups); list them per joint.
+  std::vector<std::vector<int>> groups_of(J);
+  for (int g = 0; g < G; ++g)
+    for (int k : groups_.joints[g]) groups_of[k].push_back(g);
+  const size_t block = static_cast<size_t>(n) * n * J;
+  parallel_for(pair_count(), threads_, [&](int p, int) {
+    std::vector<double> raw;
+    Eigen::ArrayXf u(n);
+    if (!stored()) raw_block(p, raw);
+    for (int phi = 0; phi < n; ++phi)
+      for (int k = 0; k < J; ++k) {
+        if (groups_of[k].empty()) continue;
+        const size_t off = (static_cast<size_t>(phi) * J + k) * n;
+        for (int s = 0; s < S; ++s) {
+          const ShapeSpec& sh = shapes[s];
+          double sum = 0.0;
+          if (stored()) {
+            // Vectorised float path from log x: u = x/scale = exp(log x − log scale).
+            Eigen::Map<const Eigen::ArrayXf> l(log_x_.data() + block * p + off, n);
+            const float ls = static_cast<float>(std::log(sh.scale));
+            switch (sh.shaping) {
+              case Shaping::squared: u = ((l - ls) * 2.0f).exp(); break;
+              case Shaping::manhattan: u = (l - ls).exp(); break;
+              case Shaping::sigmoid: u = (l - ls).exp(); u = u / (1.0f + u); break;
+              case Shaping::power: u = ((l - ls) * static_cast<float>(sh.n)).exp(); break;
+            }
+            sum = u.cast<double>().sum();
+          } else {
+            for (int i = 0; i < n; ++i) sum += shape(sh.shaping, raw[off + i], sh.n, sh.scale);
+          }
+          double* row = out[s].values.data() + (static_cast<size_t>(p) * n + phi) * G;
+          for (int g : groups_of[k]) row[g] += sum / n;
+        }
+      }
+  });
+  return out;
+}
+
+}  // namespace plm

@@ -1,0 +1,62 @@
+#pragma once
+// What the fit precomputes: for every pair (a, b), phase φ and weight group g,
+// P[pair][φ][g] = (1/N) Σ_i Σ_{k∈g} F(x_k(a_i, b_{(i+φ) mod N})). With P, the
+// clip distance under weights w is c + min_φ P[pair][φ]·w, and a fit under a
+// fixed alignment is a small dense least-squares problem.
+#include <utility>
+#include <vector>
+
+#include "metric/metric.h"
+
+namespace plm {
+
+// P for one component and shaping (or several concatenated along g).
+struct PhaseGroupTable {
+  int pairs = 0, phases = 0, groups = 0;
+  std::vector<double> values;  // pairs * phases * groups, row-major
+  const double* row(int pair, int phase) const {
+    return values.data() + (static_cast<size_t>(pair) * phases + phase) * groups;
+  }
+};
+
+// Stacks tables of the same pairs and phases along the group axis (e.g. all
+// three components: 3 × 9 = 27 columns).
+PhaseGroupTable concatenate(const std::vector<const PhaseGroupTable*>& parts);
+
+// A shaping function with its parameters.
+struct ShapeSpec {
+  Shaping shaping = Shaping::squared;
+  double n = 1.0;
+  double scale = 1.0;
+};
+
+// Per-joint differences of every pair at every phase for one component. When
+// `store` is true it keeps log x as float ([pair][φ][k][i]; 4·N²·#J bytes per
+// pair) so that tables for new shapes (power n, sigmoid scale) cost one exp per
+// entry; otherwise tables() recomputes the differences from the features.
+class DifferenceBank {
+ public:
+  DifferenceBank(const std::vector<WalkerFeatures>& walkers, std::vector<std::pair<int, int>> pairs,
+                 Component component, const WeightGroups& groups, bool store, int threads);
+
+  // Tables for several shapes in one pass over the differences.
+  std::vector<PhaseGroupTable> tables(const std::vector<ShapeSpec>& shapes) const;
+
+  int pair_count() const { return static_cast<int>(pairs_.size()); }
+  int samples() const { return samples_; }
+  bool stored() const { return !log_x_.empty(); }
+
+ private:
+  void raw_block(int pair, std::vector<double>& x) const;  // [φ][k][i] differences of one pair
+
+  const std::vector<WalkerFeatures>& walkers_;
+  std::vector<std::pair<int, int>> pairs_;
+  Component component_;
+  WeightGroups groups_;
+  int threads_ = 1;
+  int samples_ = 0;
+  int joints_ = 0;
+  std::vector<float> log_x_;
+};
+
+}  // namespace plm

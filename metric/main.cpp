@@ -1,0 +1,152 @@
+// plm-fit: fits the perceptual metric toolkit to a difference matrix and
+// prints the paper's table; `compare` and `maps` use fitted metrics and sets.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "metric/features.h"
+#include "metric/fit_table.h"
+#include "metric/motion_maps.h"
+#include "metric/report.h"
+#include "metric/table_output.h"
+#include "plm/version.h"
+#include "stimuli/stimulus_set.h"
+
+namespace {
+
+int fail(const plm::InputError& e) {
+  std::fprintf(stderr, "%s\n", e.to_string().c_str());
+  return 2;
+}
+
+const plm::Walker* find_walker(const plm::StimulusSet& set, const std::string& id, const std::string& set_path,
+                               plm::InputError& err) {
+  const plm::Walker* w = set.find(id);
+  if (!w) err = {set_path, "", "no walker '" + id + "' in the stimulus set"};
+  return w;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"plm-fit: fit the perceptual motion metric to a difference matrix (the paper's table)"};
+  app.set_version_flag("--version", std::string("plm-fit ") + plm::kVersion);
+  std::string stimuli = "default21", matrix, out, method = "exact";
+  int starts = 1000, samples = 100, bootstrap = 200, threads = 2;
+  unsigned long long seed = 1;
+  bool no_cv = false;
+  app.add_option("--stimuli", stimuli, "stimulus set file or built-in name (default21)");
+  app.add_option("--matrix", matrix, "matrix.json from plm-analyze");
+  app.add_option("--out", out, "output directory");
+  app.add_option("--starts", starts, "random starts per fit")->check(CLI::Range(1, 1000000));
+  app.add_option("--seed", seed, "random seed (recorded in the outputs)");
+  app.add_option("--method", method, "exact (alternating NNLS) or gd (projected gradient descent)")
+      ->check(CLI::IsMember({"exact", "gd"}));
+  app.add_option("--samples", samples, "samples per gait cycle N")->check(CLI::Range(4, 1000));
+  app.add_option("--bootstrap", bootstrap, "bootstrap resamples for the best cell")->check(CLI::Range(0, 100000));
+  app.add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
+  app.add_flag("--no-cv", no_cv, "skip leave-one-walker-out cross-validation");
+
+  auto* compare = app.add_subcommand("compare", "distance of two walkers under a metric file");
+  std::string metric_path, a_id, b_id;
+  compare->add_option("--metric", metric_path, "metric JSON file")->required();
+  compare->add_option("A", a_id, "first walker id")->required();
+  compare->add_option("B", b_id, "second walker id")->required();
+  compare->add_option("--stimuli", stimuli, "stimulus set file or built-in name");
+
+  auto* maps = app.add_subcommand("maps", "motion maps per component and group (PNG)");
+  std::string maps_out;
+  maps->add_option("A", a_id, "first walker id")->required();
+  maps->add_option("B", b_id, "second walker id")->required();
+  maps->add_option("--stimuli", stimuli, "stimulus set file or built-in name");
+  maps->add_option("--out", maps_out, "output directory")->required();
+  maps->add_option("--samples", samples, "samples per gait cycle N")->check(CLI::Range(4, 1000));
+  app.require_subcommand(0, 1);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "plm-fit: %s\n", e.what());
+    return 2;
+  }
+
+  auto set = plm::open_stimulus_set(stimuli);
+  if (!set) return fail(set.error());
+  plm::InputError err;
+
+  if (*compare) {
+    auto metric = plm::Metric::load(metric_path);
+    if (!metric) return fail(metric.error());
+    const plm::Walker* a = find_walker(*set, a_id, stimuli, err);
+    const plm::Walker* b = a ? find_walker(*set, b_id, stimuli, err) : nullptr;
+    if (!a || !b) return fail(err);
+    const std::string bad = metric->skeleton_mismatch(a->loop.skeleton);
+    if (!bad.empty()) return fail({metric_path, "key skeleton", bad});
+    int phase = 0;
+    const double d = metric->clip_distance(metric->prepare(*a), metric->prepare(*b), &phase);
+    std::printf("%s %s %.6f (best phase %d of %d samples)\n", a->id.c_str(), b->id.c_str(), d, phase,
+                metric->samples());
+    return 0;
+  }
+
+  if (*maps) {
+    const plm::Walker* a = find_walker(*set, a_id, stimuli, err);
+    const plm::Walker* b = a ? find_walker(*set, b_id, stimuli, err) : nullptr;
+    if (!a || !b) return fail(err);
+    std::error_code ec;
+    std::filesystem::create_directories(maps_out, ec);
+    if (ec) return fail({maps_out, "", "cannot create directory: " + ec.message()});
+    auto files = plm::write_motion_maps(plm::compute_features(*a, samples), plm::compute_features(*b, samples),
+                                        plm::mannequin_weight_groups(), maps_out);
+    if (!files) return fail(files.error());
+    std::printf("wrote %zu motion maps to %s\n", files->size(), maps_out.c_str());
+    return 0;
+  }
+
+  if (matrix.empty() || out.empty()) {
+    std::fprintf(stderr, "plm-fit: --matrix and --out are required (see --help)\n");
+    return 2;
+  }
+  auto m = plm::load_perceptual_matrix(matrix);
+  if (!m) return fail(m.error());
+  plm::TableOptions opt;
+  opt.fit.starts = starts;
+  opt.fit.seed = seed;
+  opt.fit.threads = threads;
+  opt.fit.method = method == "gd" ? plm::FitMethod::gd : plm::FitMethod::exact;
+  opt.samples = samples;
+  opt.bootstrap = bootstrap;
+  opt.cross_validate = !no_cv;
+  // A progress bar only where someone watches it: stderr on a terminal.
+  if (isatty(STDERR_FILENO))
+    opt.progress = [](double f) {
+      const int w = 40, k = static_cast<int>(f * w);
+      std::fprintf(stderr, "\r[%s%s] %3d%%", std::string(k, '#').c_str(), std::string(w - k, ' ').c_str(),
+                   static_cast<int>(f * 100));
+      if (f >= 1.0) std::fprintf(stderr, "\r%*s\r", w + 8, "");
+      std::fflush(stderr);
+    };
+  auto table = plm::fit_paper_table(*set, *m, matrix, opt);
+  if (!table) return fail(table.error());
+  std::printf("%s", plm::table_text(*table).c_str());
+  std::printf("left out %d missing pairs; fitted %zu pairs\n", table->missing_pairs, table->pairs.size());
+  const auto& t = table->time;
+  std::printf("time: features %.2fs, precompute %.2fs, outer tables %.2fs, align %.2fs, nnls %.2fs, cv %.2fs, "
+              "bootstrap %.2fs, total %.2fs\n",
+              t.features, t.precompute, t.outer_tables, t.align, t.nnls, t.cv, t.bootstrap, t.total);
+  std::vector<plm::WalkerFeatures> features;
+  for (const std::string& id : table->walkers) features.push_back(plm::compute_features(*set->find(id), samples));
+  plm::Status s = plm::write_fit_outputs(*table, features, out);
+  if (!s) return fail(s.error());
+  std::printf("wrote %s/table.md, table.csv, table.json, metrics/*.json, report.html\n", out.c_str());
+  return 0;
+}

@@ -1,0 +1,13 @@
+file(GLOB PLM_METRIC_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+plm_add_test(metric_tests SOURCES ${PLM_METRIC_TESTS} LIBS plm_metric)
+if(TARGET plm-fit)
+  add_dependencies(metric_tests plm-fit)
+endif()
+
+if(PLM_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_executable(metric_bench metric_bench.cpp)
+    target_link_libraries(metric_bench PRIVATE plm_metric benchmark::benchmark)
+  endif()
+endif()

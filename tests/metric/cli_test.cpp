@@ -1,0 +1,170 @@
+// plm-fit as a user runs it: bad inputs exit 2 with one line naming the file;
+// a small real fit writes the table, metric files and report.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "metric/metric.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kFit = PLM_BINARY_DIR "/metric/plm-fit";
+
+struct CliRun {
+  int code;
+  std::string out, err;
+};
+
+CliRun run(const std::string& args) {
+  static int n = 0;
+  const fs::path dir = fs::temp_directory_path() / ("plm_metric_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string o = (dir / ("out" + std::to_string(n))).string(), e = (dir / ("err" + std::to_string(n++))).string();
+  const int status = std::system((kFit + " " + args + " >" + o + " 2>" + e).c_str());
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(o), slurp(e)};
+}
+
+fs::path temp(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("plm_metric_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+// A valid 21×21 matrix over default21 ids with a few missing pairs.
+nlohmann::json valid_matrix() {
+  nlohmann::json j;
+  std::vector<std::string> ids;
+  for (int i = 1; i <= 14; ++i) ids.push_back("M" + std::to_string(i));
+  for (int i = 1; i <= 7; ++i) ids.push_back("F" + std::to_string(i));
+  j["walkers"] = ids;
+  nlohmann::json d = nlohmann::json::array();
+  for (int a = 0; a < 21; ++a) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int b = 0; b < 21; ++b) {
+      if (a == b) row.push_back(0.0);
+      else if ((a == 0 && b == 5) || (a == 5 && b == 0)) row.push_back(nullptr);
+      else row.push_back(0.3 + 0.4 * std::abs(std::sin(0.7 * (a + 1) * (b + 1))) * ((a < 14) != (b < 14) ? 1.0 : 0.5));
+    }
+    d.push_back(row);
+  }
+  j["difference"] = d;
+  return j;
+}
+
+void expect_one_line_error(const CliRun& r, const std::string& file, const std::string& what) {
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
+}
+
+TEST(PlmFitCli, HelpAndVersion) {
+  EXPECT_EQ(run("--help").code, 0);
+  const CliRun v = run("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_NE(v.out.find("plm-fit"), std::string::npos);
+}
+
+TEST(PlmFitCli, UnknownWalkerInMatrix) {
+  nlohmann::json j = valid_matrix();
+  j["walkers"][3] = "Z9";
+  const fs::path p = temp("unknown.json");
+  write(p, j.dump());
+  expect_one_line_error(run("--stimuli default21 --matrix " + p.string() + " --out " + temp("o1").string()),
+                        p.string(), "Z9");
+}
+
+TEST(PlmFitCli, NaNEntries) {
+  const fs::path p = temp("nan.json");
+  std::string text = valid_matrix().dump();
+  text.replace(text.find("0.0,"), 3, "NaN");  // not JSON at all
+  write(p, text);
+  expect_one_line_error(run("--matrix " + p.string() + " --out " + temp("o2").string()), p.string(), "JSON");
+  nlohmann::json j = valid_matrix();
+  j["difference"][2][3] = "NaN";
+  j["difference"][3][2] = "NaN";
+  write(p, j.dump());
+  expect_one_line_error(run("--matrix " + p.string() + " --out " + temp("o2").string()), p.string(),
+                        "difference[2][3]");
+}
+
+TEST(PlmFitCli, WrongSizes) {
+  nlohmann::json j = valid_matrix();
+  j["difference"][4].erase(0);
+  const fs::path p = temp("short.json");
+  write(p, j.dump());
+  expect_one_line_error(run("--matrix " + p.string() + " --out " + temp("o3").string()), p.string(),
+                        "difference[4]");
+  j = valid_matrix();
+  j["difference"].erase(20);
+  write(p, j.dump());
+  expect_one_line_error(run("--matrix " + p.string() + " --out " + temp("o3").string()), p.string(), "rows");
+}
+
+TEST(PlmFitCli, AsymmetricAndOutOfRange) {
+  nlohmann::json j = valid_matrix();
+  j["difference"][1][2] = 0.9;
+  j["difference"][2][1] = 0.1;
+  const fs::path p = temp("asym.json");
+  write(p, j.dump());
+  expect_one_line_error(run("--matrix " + p.string() + " --out " + temp("o4").string()), p.string(), "symmetric");
+  j = valid_matrix();
+  j["difference"][1][2] = j["difference"][2][1] = 7.0;
+  write(p, j.dump());
+  expect_one_line_error(run("--matrix " + p.string() + " --out " + temp("o4").string()), p.string(), "[0, 1]");
+}
+
+TEST(PlmFitCli, MetricFileForAnotherSkeleton) {
+  const fs::path p = temp("other.json");
+  write(p, R"({"format":"plm-metric","version":1,"skeleton":["root","a","b"],"groups":{"x":["a","b"]},
+              "c":0,"terms":[{"component":"angles","shaping":"squared","weights":{"x":1}}]})");
+  expect_one_line_error(run("compare --metric " + p.string() + " M1 M2"), p.string(), "skeleton");
+  write(p, R"({"format":"plm-metric","version":1,"skeleton":"mannequin","groups":{"x":["elbow"]},
+              "c":0,"terms":[{"component":"angles","shaping":"squared","weights":{"x":1}}]})");
+  expect_one_line_error(run("compare --metric " + p.string() + " M1 M2"), p.string(), "elbow");
+  write(p, R"({"format":"plm-metric","version":1,"c":0,"terms":[{"component":"angles","shaping":"squared","weights":{"head":1}}]})");
+  expect_one_line_error(run("compare --metric " + p.string() + " M1 M2"), p.string(), "missing weight");
+}
+
+TEST(PlmFitCli, FitsTheTableWritesFilesAndCompares) {
+  const fs::path p = temp("good.json");
+  write(p, valid_matrix().dump());
+  const fs::path out = temp("fit");
+  const CliRun r = run("--stimuli default21 --matrix " + p.string() + " --out " + out.string() +
+                    " --starts 10 --samples 16 --bootstrap 5 --seed 4");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("angles-sigmoid"), std::string::npos);
+  EXPECT_NE(r.out.find("left out 1 missing pairs"), std::string::npos) << r.out;
+  EXPECT_TRUE(r.err.empty()) << "no progress bar when stderr is not a terminal: " << r.err;
+  for (const char* f : {"table.md", "table.csv", "table.json", "report.html", "metrics/all-power.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  auto m = plm::Metric::load((out / "metrics/positions-manhattan.json").string());
+  ASSERT_TRUE(m.ok()) << m.error().to_string();
+  EXPECT_EQ(m->samples(), 16);
+  const CliRun c = run("compare --metric " + (out / "metrics/positions-manhattan.json").string() + " M1 F2");
+  EXPECT_EQ(c.code, 0) << c.err;
+  EXPECT_NE(c.out.find("M1 F2"), std::string::npos);
+  const CliRun unknown = run("compare --metric " + (out / "metrics/positions-manhattan.json").string() + " M1 Q7");
+  EXPECT_EQ(unknown.code, 2);
+  const CliRun maps = run("maps M1 F2 --out " + (out / "maps").string() + " --samples 16");
+  EXPECT_EQ(maps.code, 0) << maps.err;
+  EXPECT_TRUE(fs::exists(out / "maps" / "velocities-thigh.png"));
+}
+
+}  // namespace

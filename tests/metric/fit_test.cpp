@@ -1,0 +1,176 @@
+// Planted truth: matrices made from known metrics on default21 are fitted back;
+// a shuffled matrix (negative control) must fit clearly worse.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "metric/features.h"
+#include "metric/fit_table.h"
+#include "metric/metric.h"
+#include "stimuli/procedural_walker.h"
+
+namespace {
+
+constexpr int kSamples = 32;  // N per cycle; small to keep the suite fast
+
+struct Planted {
+  plm::StimulusSet set;
+  std::vector<plm::WalkerFeatures> features;
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<double> target;
+};
+
+// default21 and the clip distances of every pair under `m` (computed by Metric, an
+// independent path from the fit's precomputed tables).
+Planted plant(const plm::Metric& m, double noise = 0.0, uint64_t seed = 5) {
+  Planted p;
+  auto set = plm::builtin_stimulus_set("default21");
+  EXPECT_TRUE(set.ok());
+  p.set = std::move(set.value());
+  for (const auto& w : p.set.walkers) p.features.push_back(plm::compute_features(w, kSamples));
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0.0, noise > 0 ? noise : 1.0);
+  const int W = static_cast<int>(p.features.size());
+  for (int a = 0; a < W; ++a)
+    for (int b = a + 1; b < W; ++b) {
+      p.pairs.emplace_back(a, b);
+      p.target.push_back(m.clip_distance(p.features[a], p.features[b]) + (noise > 0 ? n(rng) : 0.0));
+    }
+  return p;
+}
+
+plm::Metric planted_metric(plm::Component comp, plm::Shaping sh, std::vector<double> w, double c, double n = 1.0) {
+  plm::Metric m;
+  m.samples_per_cycle = kSamples;
+  m.c = c;
+  m.terms = {{comp, sh, n, 1.0, std::move(w)}};
+  return m;
+}
+
+plm::TableOptions options(const std::string& cell, plm::FitMethod method = plm::FitMethod::exact, int starts = 50) {
+  plm::TableOptions o;
+  o.samples = kSamples;
+  o.cells = {cell};
+  o.cross_validate = false;
+  o.bootstrap = 0;
+  o.fit.starts = starts;
+  o.fit.method = method;
+  o.fit.seed = 3;
+  return o;
+}
+
+const std::vector<double> kTrueW = {0.0, 0.0, 0.0, 0.5, 2.0, 0.0, 1.0, 0.6, 0.0};  // upperarm, forearm, thigh, calf
+
+TEST(PlantedTruth, ExactMatrixIsFittedBackExactly) {
+  const plm::Metric m = planted_metric(plm::Component::positions, plm::Shaping::manhattan, kTrueW, 0.1);
+  const Planted p = plant(m);
+  const auto t = plm::fit_table(p.features, p.pairs, p.target, plm::mannequin_weight_groups(),
+                                options("positions-manhattan"));
+  ASSERT_EQ(t.cells.size(), 1u);
+  const auto& c = t.cells[0];
+  // Tolerance: 1e-6 absolute on every weight and c (exact data, exact alignment).
+  for (int g = 0; g < 9; ++g) EXPECT_NEAR(c.w[g], kTrueW[g], 1e-6) << plm::mannequin_weight_groups().names[g];
+  EXPECT_NEAR(c.c, 0.1, 1e-6);
+  EXPECT_LT(c.difference, 1e-6);
+  EXPECT_GT(c.pearson, 0.999999);
+}
+
+TEST(PlantedTruth, NoisyMatrixRecoversWeightsAndShuffledControlFitsFarWorse) {
+  const plm::Metric m = planted_metric(plm::Component::positions, plm::Shaping::manhattan, kTrueW, 0.1);
+  // Noise of 5 % of the planted differences' spread.
+  const Planted exact = plant(m);
+  double mean = 0, sd = 0;
+  for (double v : exact.target) mean += v / exact.target.size();
+  for (double v : exact.target) sd += (v - mean) * (v - mean) / exact.target.size();
+  const double sigma = 0.05 * std::sqrt(sd);
+  const Planted p = plant(m, sigma);
+  const auto t = plm::fit_table(p.features, p.pairs, p.target, plm::mannequin_weight_groups(),
+                                options("positions-manhattan"));
+  const auto& c = t.cells[0];
+  // Tolerance: every group within 0.25 of the true weight (the largest is 2.0).
+  for (int g = 0; g < 9; ++g)
+    EXPECT_NEAR(c.w[g], kTrueW[g], 0.25) << plm::mannequin_weight_groups().names[g] << " sigma " << sigma;
+  // The residual is the noise: RMSE close to σ.
+  EXPECT_LT(c.rmse, 1.3 * sigma);
+
+  // Negative control: permute the walker labels of the perceptual matrix.
+  const int W = 21;
+  std::vector<int> perm(W);
+  for (int i = 0; i < W; ++i) perm[i] = i;
+  std::mt19937 rng(17);
+  std::shuffle(perm.begin(), perm.end(), rng);
+  std::vector<std::vector<double>> D(W, std::vector<double>(W, 0.0));
+  for (size_t k = 0; k < p.pairs.size(); ++k)
+    D[p.pairs[k].first][p.pairs[k].second] = D[p.pairs[k].second][p.pairs[k].first] = p.target[k];
+  std::vector<double> shuffled;
+  for (const auto& [a, b] : p.pairs) shuffled.push_back(D[perm[a]][perm[b]]);
+  const auto ts = plm::fit_table(p.features, p.pairs, shuffled, plm::mannequin_weight_groups(),
+                                 options("positions-manhattan"));
+  // Stated margin: the shuffled matrix's residual is at least 3× the planted fit's.
+  EXPECT_GT(ts.cells[0].difference, 3.0 * c.difference)
+      << "planted " << c.difference << " shuffled " << ts.cells[0].difference;
+}
+
+TEST(PlantedTruth, GradientDescentAgreesWithAlternatingNnls) {
+  const std::vector<double> w = {0.0, 0.0, 0.0, 0.3, 1.0, 0.0, 0.8, 0.0, 0.0};
+  const plm::Metric m = planted_metric(plm::Component::angles, plm::Shaping::manhattan, w, 0.05);
+  const Planted p = plant(m);
+  const auto ex = plm::fit_table(p.features, p.pairs, p.target, plm::mannequin_weight_groups(),
+                                 options("angles-manhattan"));
+  const auto gd = plm::fit_table(p.features, p.pairs, p.target, plm::mannequin_weight_groups(),
+                                 options("angles-manhattan", plm::FitMethod::gd, 30));
+  double sd = 0, mean = 0;
+  for (double v : p.target) mean += v / p.target.size();
+  for (double v : p.target) sd += (v - mean) * (v - mean);
+  sd = std::sqrt(sd);
+  EXPECT_LT(ex.cells[0].difference, 1e-6);
+  // gd reaches a residual below 5 % of the intercept-only model's and the same weights within 0.2
+  // (the largest weight is 1.0; gd stops short of the exact optimum).
+  EXPECT_LT(gd.cells[0].difference, 0.05 * sd);
+  for (int g = 0; g < 9; ++g) EXPECT_NEAR(gd.cells[0].w[g], ex.cells[0].w[g], 0.2) << g;
+}
+
+TEST(PlantedTruth, PowerExponentIsFoundByTheOuterSearch) {
+  const std::vector<double> w = {0.0, 0.5, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0};
+  const plm::Metric m = planted_metric(plm::Component::angles, plm::Shaping::power, w, 0.0, 0.5);
+  const Planted p = plant(m);
+  const auto t = plm::fit_table(p.features, p.pairs, p.target, plm::mannequin_weight_groups(),
+                                options("angles-power", plm::FitMethod::exact, 30));
+  EXPECT_NEAR(t.cells[0].n, 0.5, 0.02);
+  // Float storage of log x bounds the residual away from exact zero.
+  EXPECT_LT(t.cells[0].rmse, 1e-3);
+}
+
+TEST(Table, EveryCellOnASmallSetWithCrossValidationAndBootstrap) {
+  const plm::Metric m = planted_metric(plm::Component::velocities, plm::Shaping::sigmoid,
+                                       {0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0}, 0.0);
+  Planted p = plant(m, 0.02);
+  plm::TableOptions o;
+  o.samples = kSamples;
+  o.fit.starts = 20;
+  o.bootstrap = 20;
+  const auto t = plm::fit_table(p.features, p.pairs, p.target, plm::mannequin_weight_groups(), o);
+  ASSERT_EQ(t.cells.size(), 20u);
+  for (const auto& c : t.cells) {
+    EXPECT_TRUE(std::isfinite(c.difference)) << c.name;
+    EXPECT_GE(c.cv_rmse, c.rmse * 0.9) << c.name << ": held-out error should not beat the in-sample fit by much";
+    for (double w : c.w) EXPECT_GE(w, 0.0) << c.name;
+  }
+  // The planted component wins over the angles-only cells with the same shaping.
+  auto cell = [&](const std::string& n) {
+    for (const auto& c : t.cells)
+      if (c.name == n) return c;
+    return plm::FitCell{};
+  };
+  EXPECT_LT(cell("velocities-sigmoid").difference, cell("angles-sigmoid").difference);
+  EXPECT_EQ(t.cells[t.best].w_interval.size(), t.cells[t.best].w.size());
+  // Each cell's metric file reproduces its predictions through Metric::clip_distance.
+  const int best = t.best;
+  const plm::Metric fitted = t.metric(best);
+  for (int k : {0, 57, 133})
+    EXPECT_NEAR(fitted.clip_distance(p.features[p.pairs[k].first], p.features[p.pairs[k].second]),
+                t.cells[best].predicted[k], 2e-4);
+}
+
+}  // namespace

@@ -1,0 +1,84 @@
+// Speed of the fit (Google Benchmark; run by scripts/bench).
+//   BM_Table21       the whole table on default21 (N = 100, 1000 starts, outer searches)
+//   BM_OneCellScale  precomputation + one cell's fit for W synthetic walkers (W = 200: 19,900 pairs)
+//   BM_Samples       the same for 50 walkers at several N (how time grows with samples per cycle)
+// Counters say where the time goes: precompute, outer-search tables, align, nnls, cv.
+#include <benchmark/benchmark.h>
+
+#include "metric/features.h"
+#include "metric/fit_table.h"
+#include "metric/parallel.h"
+#include "stimuli/procedural_walker.h"
+#include "synthetic_walkers.h"
+
+namespace {
+
+void report(benchmark::State& state, const plm::FitTable& t) {
+  state.counters["precompute_s"] = t.time.precompute;
+  state.counters["outer_tables_s"] = t.time.outer_tables;
+  state.counters["align_s"] = t.time.align;
+  state.counters["nnls_s"] = t.time.nnls;
+  state.counters["cv_s"] = t.time.cv;
+  state.counters["bootstrap_s"] = t.time.bootstrap;
+  state.counters["pairs"] = static_cast<double>(t.pairs.size());
+}
+
+void run_table(benchmark::State& state, bool cv) {
+  auto set = plm::builtin_stimulus_set("default21");
+  if (!set) {
+    state.SkipWithError("default21 unavailable");
+    return;
+  }
+  plm::PerceptualMatrix m;
+  m.walkers = set->ids();
+  const int W = static_cast<int>(m.walkers.size());
+  m.difference.assign(W, std::vector<std::optional<double>>(W, 0.0));
+  for (int a = 0; a < W; ++a)
+    for (int b = 0; b < W; ++b)
+      if (a != b) m.difference[a][b] = 0.3 + 0.02 * ((a * 7 + b * 7) % 17) + ((a < 14) != (b < 14) ? 0.2 : 0.0);
+  plm::TableOptions o;
+  o.fit.starts = 1000;
+  o.fit.threads = 2;
+  o.cross_validate = cv;
+  o.bootstrap = cv ? 200 : 0;
+  for (auto _ : state) {
+    auto t = plm::fit_paper_table(*set, m, "bench", o);
+    benchmark::DoNotOptimize(t.ok());
+    report(state, *t);
+    state.counters["features_s"] = t->time.features;
+  }
+}
+
+void BM_Table21(benchmark::State& state) { run_table(state, false); }
+void BM_Table21WithCvAndBootstrap(benchmark::State& state) { run_table(state, true); }
+
+void one_cell(benchmark::State& state, int W, int N) {
+  std::vector<plm::WalkerFeatures> f(W);
+  plm::parallel_for(W, 2, [&](int i, int) { f[i] = plm::compute_features(plm::testing::synthetic_walker(i), N); });
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<double> target;
+  for (int a = 0; a < W; ++a)
+    for (int b = a + 1; b < W; ++b) pairs.emplace_back(a, b), target.push_back(0.2 + 0.6 * ((a * 31 + b * 17) % 97) / 97.0);
+  plm::TableOptions o;
+  o.samples = N;
+  o.cells = {"positions-manhattan"};
+  o.cross_validate = false;
+  o.bootstrap = 0;
+  o.fit.starts = 1000;
+  for (auto _ : state) {
+    const auto t = plm::fit_table(f, pairs, target, plm::mannequin_weight_groups(), o);
+    benchmark::DoNotOptimize(t.cells[0].difference);
+    report(state, t);
+  }
+}
+
+void BM_OneCellScale(benchmark::State& state) { one_cell(state, static_cast<int>(state.range(0)), 100); }
+void BM_Samples(benchmark::State& state) { one_cell(state, 50, static_cast<int>(state.range(0))); }
+
+}  // namespace
+
+BENCHMARK(BM_Table21)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_Table21WithCvAndBootstrap)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_OneCellScale)->Arg(21)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_Samples)->Arg(25)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK_MAIN();
