@@ -122,6 +122,14 @@ TEST(GaitLoop, FullCycleNotHalfStrideNorDoubleCycle) {
   auto loop = make_gait_loop(synthetic_walk(w));
   ASSERT_TRUE(loop.ok()) << loop.error().to_string();
   EXPECT_NEAR(loop->period_s, 1.5, 1.0 / 120);
+  // 1.1 s with the search widened so that the half stride (0.55 s) is a candidate.
+  w.period_s = 1.1;
+  w.duration_s = 4.4;
+  GaitLoopOptions low;
+  low.min_period_s = 0.4;
+  loop = make_gait_loop(synthetic_walk(w), low);
+  ASSERT_TRUE(loop.ok()) << loop.error().to_string();
+  EXPECT_NEAR(loop->period_frames, 132, 1.0);
   // 0.7 s: two cycles (1.4 s) and three (2.1 s, with a wider range) are valleys as deep as one.
   w.period_s = 0.7;
   w.duration_s = 5;
@@ -252,6 +260,11 @@ TEST(GaitLoop, PicksSteadyStretchOfStartStopTake) {
   EXPECT_LE(loop->stretch_last, 6.8 * 120);
   EXPECT_GE(loop->start_frame, loop->stretch_first);
   EXPECT_LT(loop->seam_error, 0.5);
+  // Negative control: a hand-given range on the final stand holds no cycle.
+  GaitLoopOptions stand;
+  stand.first_frame = static_cast<int>(6.9 * 120);
+  stand.last_frame = c.frame_count() - 1;
+  EXPECT_FALSE(make_gait_loop(c, stand).ok());
 }
 
 TEST(GaitLoop, AvoidsTheTurn) {
