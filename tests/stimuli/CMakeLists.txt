@@ -7,4 +7,8 @@ if(PLM_BUILD_BENCHMARKS)
   add_executable(gait_bench gait_bench.cpp)
   target_link_libraries(gait_bench PRIVATE plm_stimuli benchmark::benchmark)
   target_compile_definitions(gait_bench PRIVATE PLM_MOCAP_DIR="${PLM_MOCAP_DIR}")
+  # BVH parsing MB/s and retargeting frames/s on the shared real files.
+  add_executable(bvh_bench bvh_bench.cpp)
+  target_link_libraries(bvh_bench PRIVATE plm_stimuli benchmark::benchmark)
+  target_compile_definitions(bvh_bench PRIVATE PLM_MOCAP_DIR="${PLM_MOCAP_DIR}")
 endif()

@@ -258,3 +258,28 @@ TEST(BvhImport, MissingFileIsAnErrorNamingIt) {
 }
 
 }  // namespace
+
+namespace {
+
+// The fuzzer's seed corpus doubles as a regression set: valid_* files parse,
+// bad_* files give an error naming the file and a line.
+TEST(BvhImport, SeedCorpusValidAndBadFiles) {
+  const std::filesystem::path dir = std::filesystem::path(PLM_SOURCE_DIR) / "tests/stimuli/bvh_corpus";
+  int valid = 0, bad = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    auto r = plm::import_bvh(e.path().string());
+    if (name.rfind("valid_", 0) == 0) {
+      EXPECT_TRUE(r.ok()) << r.error().to_string();
+      ++valid;
+    } else if (name.rfind("bad_", 0) == 0) {
+      ASSERT_FALSE(r.ok()) << name;
+      EXPECT_EQ(r.error().to_string().rfind(e.path().string() + ":line ", 0), 0u) << r.error().to_string();
+      ++bad;
+    }
+  }
+  EXPECT_GE(valid, 4);
+  EXPECT_GE(bad, 10);
+}
+
+}  // namespace
