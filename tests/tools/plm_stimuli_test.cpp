@@ -1,0 +1,230 @@
+// plm-stimuli from outside: the real binary, its exit codes, its one-line
+// errors on stderr and its outputs.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+#include "stimuli/procedural_walker.h"
+#include "stimuli/stimulus_set.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kTool = PLM_BINARY_DIR "/stimuli/plm-stimuli";
+
+struct ToolRun {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Scratch folder per test.
+struct Scratch {
+  fs::path dir;
+  Scratch() {
+    dir = fs::temp_directory_path() /
+          ("plm_stimuli_tool_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~Scratch() { fs::remove_all(dir); }
+  std::string path(const std::string& name) const { return (dir / name).string(); }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir / name, std::ios::binary) << text;
+    return path(name);
+  }
+  // Runs plm-stimuli with `args` (already shell-quoted), capturing both streams.
+  ToolRun run(const std::string& args) const {
+    const std::string out = path("stdout.txt"), err = path("stderr.txt");
+    const std::string cmd = "'" + kTool + "' " + args + " >'" + out + "' 2>'" + err + "'";
+    const int status = std::system(cmd.c_str());
+    ToolRun r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+};
+
+int line_count(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+// Bad input: exit 2 and exactly one line on stderr that contains `needle`.
+void expect_one_line_error(const ToolRun& r, const std::string& needle) {
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(line_count(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << "stderr: " << r.err << " lacks: " << needle;
+}
+
+std::string q(const std::string& s) { return "'" + s + "'"; }
+
+TEST(PlmStimuliTool, HelpAndVersion) {
+  Scratch s;
+  ASSERT_TRUE(fs::exists(kTool)) << kTool;
+  ToolRun help = s.run("--help");
+  EXPECT_EQ(help.code, 0);
+  for (const char* sub : {"builtin", "info", "bake", "motion-map"}) EXPECT_NE(help.out.find(sub), std::string::npos) << sub;
+  ToolRun version = s.run("--version");
+  EXPECT_EQ(version.code, 0);
+  EXPECT_NE(version.out.find("0."), std::string::npos) << version.out;
+  ToolRun sub_help = s.run("bake --help");
+  EXPECT_EQ(sub_help.code, 0);
+  EXPECT_NE(sub_help.out.find("--manifest"), std::string::npos);
+}
+
+TEST(PlmStimuliTool, BadUsageExitsTwoWithOneLine) {
+  Scratch s;
+  expect_one_line_error(s.run(""), "subcommand");
+  expect_one_line_error(s.run("frobnicate"), "frobnicate");
+  expect_one_line_error(s.run("builtin default21"), "--out");
+  expect_one_line_error(s.run("bake --out x.json"), "--manifest");
+  expect_one_line_error(s.run("info"), "set");
+  expect_one_line_error(s.run("info a b c --bogus"), "bogus");
+}
+
+TEST(PlmStimuliTool, BuiltinThenInfo) {
+  Scratch s;
+  const std::string set = s.path("default21.json");
+  ToolRun b = s.run("builtin default21 --out " + q(set));
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_TRUE(b.err.empty()) << b.err;
+  auto loaded = plm::load_stimulus_set(set);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().to_string();
+  const std::string hash = plm::builtin_stimulus_set("default21")->hash;
+  EXPECT_EQ(loaded->hash, hash);
+
+  ToolRun info = s.run("info " + q(set));
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_NE(info.out.find("hash: " + hash), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("set: default21"), std::string::npos) << info.out;
+  for (const char* col : {"id", "label", "period_s", "frames", "seam_error"}) EXPECT_NE(info.out.find(col), std::string::npos) << col;
+  // One table row per walker: the line starts with the id, then the label.
+  std::istringstream lines(info.out);
+  std::string line;
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    std::istringstream cols(line);
+    std::string id, label;
+    double period = 0;
+    int frames = 0;
+    cols >> id >> label >> period >> frames;
+    if (!cols || !loaded->find(id)) continue;
+    ++rows;
+    EXPECT_EQ(label, loaded->find(id)->label) << line;
+    EXPECT_NEAR(period, loaded->find(id)->period, 0.001) << line;
+    EXPECT_EQ(frames, loaded->find(id)->loop.frame_count()) << line;
+  }
+  EXPECT_EQ(rows, 21) << info.out;
+  // The built-in name works where a set file is expected.
+  ToolRun by_name = s.run("info default21");
+  EXPECT_EQ(by_name.code, 0);
+  EXPECT_EQ(by_name.out, info.out);
+}
+
+TEST(PlmStimuliTool, BadSetsAndNames) {
+  Scratch s;
+  expect_one_line_error(s.run("builtin default99 --out " + q(s.path("x.json"))), "default99");
+  expect_one_line_error(s.run("info " + q(s.path("absent.json"))), "absent.json");
+  expect_one_line_error(s.run("info " + q(s.write("bad.json", "{ not json"))), "bad.json");
+  expect_one_line_error(s.run("info " + q(s.write("wrong.json", R"({"format": "something-else"})"))), "format");
+  // A set whose content no longer matches its hash is refused.
+  ASSERT_EQ(s.run("builtin default21 --out " + q(s.path("d.json"))).code, 0);
+  std::string text = slurp(s.path("d.json"));
+  const size_t at = text.find("\"label\":\"male\"");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 14, "\"label\":\"mail\"");
+  expect_one_line_error(s.run("info " + q(s.write("edited.json", text))), "hash");
+  expect_one_line_error(s.run("builtin default21 --out " + q(s.path("no/such/dir/x.json"))), "x.json");
+}
+
+TEST(PlmStimuliTool, BadManifestsExitTwoWithOneLine) {
+  Scratch s;
+  auto bake = [&](const std::string& manifest_text) {
+    return s.run("bake --manifest " + q(s.write("m.json", manifest_text)) + " --out " + q(s.path("out.json")));
+  };
+  expect_one_line_error(bake("{\"walkers\": ["), "m.json:byte");
+  expect_one_line_error(bake(R"({"walkers": [{"file": "a.bvh"}]})"), "m.json:key walkers[0].id: missing");
+  expect_one_line_error(bake(R"({"walkers": [{"id": ["A"], "file": "a.bvh"}]})"), "m.json:key walkers[0].id");
+  expect_one_line_error(bake(R"({"walkers": [{"id": "A", "file": "a.bvh", "units": "feet"}]})"),
+                        "m.json:key walkers[0].units: unknown units 'feet'");
+  expect_one_line_error(bake(R"({"walkers": [{"id": "A", "file": "a.bvh"}]})"), "m.json:key walkers[0].file: no such BVH file");
+  s.write("broken.bvh", "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition\n}\nMOTION\nFrames: 1\n");
+  expect_one_line_error(bake(R"({"walkers": [{"id": "A", "file": "broken.bvh"}]})"), "broken.bvh:line");
+  s.write("chain.bvh",
+          "HIERARCHY\nROOT base\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+          "  JOINT link\n  {\n    OFFSET 0 10 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n"
+          "    End Site\n    {\n      OFFSET 0 10 0\n    }\n  }\n}\nMOTION\nFrames: 2\nFrame Time: 0.0333333\n"
+          "0 0 0 0 0 0 0 0 0\n0 0 0 0 0 0 0 0 0\n");
+  expect_one_line_error(bake(R"({"walkers": [{"id": "A", "file": "chain.bvh"}]})"), "chain.bvh");
+  s.write("map.json", R"({"pelvis": "no_such_joint"})");
+  expect_one_line_error(bake(R"({"walkers": [{"id": "A", "file": "chain.bvh", "joint_map": "map.json"}]})"), "map.json");
+  expect_one_line_error(s.run("bake --manifest " + q(s.path("absent.json")) + " --out " + q(s.path("o.json"))),
+                        "absent.json: cannot open manifest");
+  EXPECT_FALSE(fs::exists(s.path("out.json")));
+}
+
+TEST(PlmStimuliTool, MotionMapOfBuiltinWalkers) {
+  Scratch s;
+  const std::string png = s.path("m1.png");
+  ToolRun self = s.run("motion-map M1 --stimuli default21 --out " + q(png));
+  ASSERT_EQ(self.code, 0) << self.err;
+  EXPECT_NE(self.out.find("period"), std::string::npos) << self.out;
+  ASSERT_TRUE(fs::exists(png));
+  EXPECT_EQ(slurp(png).substr(1, 3), "PNG");
+  ToolRun pair = s.run("motion-map M1 F2 --stimuli default21 --out " + q(s.path("m1f2.png")));
+  ASSERT_EQ(pair.code, 0) << pair.err;
+  EXPECT_NE(pair.out.find("blending line"), std::string::npos) << pair.out;
+  expect_one_line_error(s.run("motion-map M99 --stimuli default21 --out " + q(s.path("x.png"))), "M99");
+  expect_one_line_error(s.run("motion-map M1 --out " + q(s.path("x.png"))), "M1");
+  expect_one_line_error(s.run("motion-map " + q(s.write("junk.bvh", "not a bvh\n")) + " --out " + q(s.path("x.png"))),
+                        "junk.bvh");
+}
+
+TEST(PlmStimuliTool, MotionMapOfARealWalk) {
+  const std::string bvh = PLM_MOCAP_DIR "/cmu-mb/07_01.bvh";
+  if (!fs::exists(bvh)) GTEST_SKIP() << "shared mocap folder " PLM_MOCAP_DIR " is absent";
+  Scratch s;
+  ToolRun r = s.run("motion-map " + q(bvh) + " --out " + q(s.path("0701.png")));
+  ASSERT_EQ(r.code, 0) << r.err;
+  // CMU 07_01 walks with a gait cycle of about 1.08 s.
+  const size_t at = r.out.find('(');
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const double period = std::stod(r.out.substr(at + 1));
+  EXPECT_GT(period, 0.95) << r.out;
+  EXPECT_LT(period, 1.25) << r.out;
+}
+
+TEST(PlmStimuliTool, BakesTheSharedWalksManifest) {
+  const std::string manifest = PLM_SOURCE_DIR "/stimuli/manifests/shared-walks.json";
+  if (!fs::exists(PLM_MOCAP_DIR "/cmu-mb/07_01.bvh")) GTEST_SKIP() << "shared mocap folder " PLM_MOCAP_DIR " is absent";
+  if (!fs::exists(PLM_SOURCE_DIR "/../shared/data/mocap/cmu-mb/07_01.bvh"))
+    GTEST_SKIP() << "the manifest's mocap_root (../../../shared/data/mocap) is not beside this checkout";
+  Scratch s;
+  const std::string out = s.path("walks.json");
+  ToolRun r = s.run("bake --manifest " + q(manifest) + " --out " + q(out));
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto set = plm::load_stimulus_set(out);
+  ASSERT_TRUE(set.ok()) << set.error().to_string();
+  EXPECT_EQ(set->walkers.size(), 22u);
+  ToolRun info = s.run("info " + q(out));
+  ASSERT_EQ(info.code, 0);
+  EXPECT_NE(info.out.find("hash: " + set->hash), std::string::npos);
+  for (const char* id : {"C02a", "C07a", "C12b", "B1n", "B1f", "B2m"}) EXPECT_NE(info.out.find(id), std::string::npos) << id;
+}
+
+}  // namespace
