@@ -83,14 +83,14 @@ void JsonFields::string(const std::string& key, std::string& out) {
   out = v->get<std::string>();
 }
 
-void JsonFields::rgb(const std::string& key, std::array<double, 3>& out) {
+void JsonFields::rgb(const std::string& key, std::array<float, 3>& out) {
   const nlohmann::json* v = find(key);
   if (!v) return;
   bool ok = v->is_array() && v->size() == 3;
   for (size_t i = 0; ok && i < 3; ++i)
     ok = (*v)[i].is_number() && (*v)[i].get<double>() >= 0 && (*v)[i].get<double>() <= 1;
   if (!ok) return fail(key, "expected [r, g, b] with values in [0, 1]");
-  for (size_t i = 0; i < 3; ++i) out[i] = (*v)[i].get<double>();
+  for (size_t i = 0; i < 3; ++i) out[i] = (*v)[i].get<float>();
 }
 
 void JsonFields::object(const std::string& key, const std::function<void(JsonFields&)>& read) {

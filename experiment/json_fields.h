@@ -27,7 +27,7 @@ class JsonFields {
   void integer(const std::string& key, int& out, int lo, int hi);
   void integer64(const std::string& key, std::optional<long long>& out);
   void string(const std::string& key, std::string& out);
-  void rgb(const std::string& key, std::array<double, 3>& out);
+  void rgb(const std::string& key, std::array<float, 3>& out);
   // A nested object read by `read` (which gets its own JsonFields).
   void object(const std::string& key, const std::function<void(JsonFields&)>& read);
 

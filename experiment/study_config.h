@@ -13,7 +13,7 @@
 
 namespace plm::experiment {
 
-using Rgb = std::array<double, 3>;
+using Rgb = std::array<float, 3>;  // same as plm::Rgb of the renderer
 
 struct StudyTexts {
   std::string instructions =

@@ -1,0 +1,372 @@
+#include "experiment/experiment_app.h"
+
+#include <csignal>
+#include <filesystem>
+#include <ostream>
+#include <random>
+
+#include "experiment/headless_runner.h"
+#include "experiment/session_log.h"
+#include "experiment/trial_plan.h"
+#include "plm/version.h"
+
+namespace plm::experiment {
+namespace fs = std::filesystem;
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+// One line on stderr, exit 2.
+int bad(std::ostream& err, const InputError& e) {
+  err << e.to_string() << "\n";
+  return 2;
+}
+
+int count_outcome(const std::vector<schema::AttemptRecord>& a, schema::Outcome o, bool practice = false) {
+  int n = 0;
+  for (const auto& x : a) n += x.outcome == o && x.practice == practice;
+  return n;
+}
+
+// A random seed for sessions without one (recorded, so the plan can be redrawn).
+long long random_seed() {
+  std::random_device rd;
+  unsigned long long s = (static_cast<unsigned long long>(rd()) << 31) ^ rd();
+  return static_cast<long long>(s & 0x7fffffffffffULL);
+}
+
+// Moves FILE (and its -wal/-shm companions) to FILE.bak-<timestamp>; never deletes.
+Result<std::string> move_aside(const std::string& path) {
+  std::string stamp = schema::utc_now_iso8601();
+  for (char& c : stamp)
+    if (c == ':' || c == '.') c = '-';
+  std::string target = path + ".bak-" + stamp;
+  std::error_code ec;
+  if (fs::exists(target, ec)) return InputError{path, "", "cannot move aside: " + target + " exists"};
+  fs::rename(path, target, ec);
+  if (ec) return InputError{path, "", "cannot move aside to " + target + ": " + ec.message()};
+  for (const char* suffix : {"-wal", "-shm"}) {
+    if (fs::exists(path + suffix, ec)) fs::rename(path + suffix, target + suffix, ec);
+  }
+  return target;
+}
+
+double last_time(const std::vector<schema::AttemptRecord>& a, const std::vector<schema::EventRecord>& e) {
+  double t = 0;
+  for (const auto& x : a)
+    if (x.onset_s) t = std::max(t, *x.onset_s + x.second_click_s.value_or(0));
+  for (const auto& x : e) t = std::max(t, x.t_s);
+  return t;
+}
+
+}  // namespace
+
+std::atomic<bool>& stop_flag() { return g_stop; }
+
+void install_signal_handlers() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
+
+std::string compare_attempts(const std::vector<schema::AttemptRecord>& a, const std::vector<schema::AttemptRecord>& b) {
+  if (a.size() != b.size())
+    return std::to_string(a.size()) + " recorded attempts, " + std::to_string(b.size()) + " replayed";
+  auto same_time = [](const std::optional<double>& x, const std::optional<double>& y) {
+    return x.has_value() == y.has_value() && (!x || std::abs(*x - *y) < 1e-9);
+  };
+  for (size_t i = 0; i < a.size(); ++i) {
+    const auto &x = a[i], &y = b[i];
+    std::string where = std::string(x.practice ? "practice " : "") + "trial " + std::to_string(x.trial) +
+                        " attempt " + std::to_string(x.attempt) + ": ";
+    if (x.practice != y.practice || x.trial != y.trial || x.attempt != y.attempt || x.slot != y.slot)
+      return where + "different trial order";
+    if (x.walkers != y.walkers || x.phases != y.phases) return where + "different screen";
+    if (x.outcome != y.outcome) return where + "different outcome";
+    if (x.chosen_1 != y.chosen_1 || x.chosen_2 != y.chosen_2) return where + "different choice";
+    if (!same_time(x.first_click_s, y.first_click_s) || !same_time(x.second_click_s, y.second_click_s))
+      return where + "different click times";
+    if (x.outcome == schema::Outcome::answered && x.input_method != y.input_method)
+      return where + "different input method";
+  }
+  return "";
+}
+
+int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::ostream& out, std::ostream& err) {
+  // ---- tool actions ----
+  if (!o.write_config.empty()) {
+    StudyConfig c;
+    if (auto s = write_study_config(c, o.write_config, o.force); !s) {
+      InputError e = s.error();
+      if (e.message == "file already exists") e.message += " (use --force to replace it)";
+      return bad(err, e);
+    }
+    out << "wrote the default study configuration to " << o.write_config << "\n";
+    return 0;
+  }
+
+  StudyConfig config;
+  if (!o.config_path.empty()) {
+    auto c = load_study_config(o.config_path);
+    if (!c) return bad(err, c.error());
+    config = *c;
+  }
+  WindowRequest wr{o.fullscreen, o.monitor, config.window_width, config.window_height, o.screenshot_dir};
+
+  if (!o.preview.empty() || o.benchmark_frames > 0) {
+    std::string set_name = o.preview.empty() ? o.stimuli : o.preview.front();
+    auto set = open_stimulus_set(set_name);
+    if (!set) return bad(err, set.error());
+    if (!window.run_preview) {
+      err << "plm-experiment: this build has no window front end (built without PLM_BUILD_GUI)\n";
+      return 2;
+    }
+    Status s = Ok{};
+    if (o.benchmark_frames > 0) {
+      s = window.run_frame_benchmark(wr, *set, config, o.benchmark_frames);
+    } else {
+      std::vector<std::string> ids(o.preview.begin() + 1, o.preview.end());
+      for (const auto& id : ids)
+        if (!set->find(id)) return bad(err, InputError{set_name, "walker " + id, "no such walker in the set"});
+      s = window.run_preview(wr, *set, config, ids, o.preview_frames);
+    }
+    if (!s) return bad(err, s.error());
+    return 0;
+  }
+
+  // ---- a session ----
+  if (o.db.empty()) {
+    err << "plm-experiment: --db FILE is required (see --help)\n";
+    return 2;
+  }
+  const bool replay = !o.replay_path.empty();
+  const bool headless = o.headless || replay;
+  if (o.headless && o.simulate_path.empty() && !replay) {
+    err << "plm-experiment: --headless needs --simulate OBSERVER.json or --replay SESSION.sqlite (nobody to answer)\n";
+    return 2;
+  }
+  if (!headless && !window.run_session) {
+    err << "plm-experiment: this build has no window front end (built without PLM_BUILD_GUI); use --headless "
+           "--simulate OBSERVER.json\n";
+    return 2;
+  }
+
+  auto set = open_stimulus_set(o.stimuli);
+  if (!set) return bad(err, set.error());
+
+  std::optional<ObserverConfig> observer_config;
+  if (!o.simulate_path.empty()) {
+    auto c = load_observer_config(o.simulate_path);
+    if (!c) return bad(err, c.error());
+    observer_config = *c;
+  }
+
+  // A replay takes the recorded session's configuration, seed and plan.
+  std::optional<schema::SessionInfo> recorded_info;
+  std::vector<schema::PlannedScreen> recorded_plan;
+  std::vector<schema::AttemptRecord> recorded_attempts;
+  if (replay) {
+    auto src = schema::SessionDb::open_read_only(o.replay_path);
+    if (!src) return bad(err, src.error());
+    auto info = src->session();
+    if (!info) return bad(err, info.error());
+    auto plan = src->plan();
+    if (!plan) return bad(err, plan.error());
+    auto att = src->attempts();
+    if (!att) return bad(err, att.error());
+    if (info->stimulus_set_hash != set->hash)
+      return bad(err, InputError{o.replay_path, "session",
+                                 "recorded on stimulus set " + info->stimulus_set_name + " (hash " +
+                                     info->stimulus_set_hash.substr(0, 12) + "), not " + set->name + " (hash " +
+                                     set->hash.substr(0, 12) + "); pass its set with --stimuli"});
+    auto c = study_config_from_json(nlohmann::json::parse(info->config_json, nullptr, false), o.replay_path + ":config");
+    if (!c) return bad(err, c.error());
+    config = *c;
+    recorded_info = *info;
+    recorded_plan = *plan;
+    recorded_attempts = *att;
+  }
+
+  // ---- the database: new, resumed, or refused ----
+  std::error_code ec;
+  std::optional<schema::SessionDb> db;
+  std::vector<schema::PlannedScreen> plan;
+  ResumePoint resume;
+  double start_s = 0;
+  long long seed = 0;
+  schema::SessionInfo info;
+  // The observer is built (its truth loaded) before any file is created.
+  std::optional<SimulatedObserver> observer;
+  auto make_observer = [&](long long session_seed) -> std::optional<InputError> {
+    if (!observer_config) return std::nullopt;
+    auto ob = SimulatedObserver::create(*observer_config, *set, session_seed);
+    if (!ob) return ob.error();
+    observer.emplace(std::move(*ob));
+    return std::nullopt;
+  };
+  bool exists = fs::exists(o.db, ec) || fs::is_symlink(o.db, ec);
+  if (exists && o.force && !o.resume) {
+    auto moved = move_aside(o.db);
+    if (!moved) return bad(err, moved.error());
+    err << "plm-experiment: moved the old " << o.db << " aside to " << *moved << "\n";
+    exists = false;
+  }
+  if (exists) {
+    auto d = schema::SessionDb::open_for_append(o.db);
+    if (!d) return bad(err, d.error());
+    auto si = d->session();
+    if (!si) return bad(err, si.error());
+    info = *si;
+    auto att = d->attempts();
+    if (!att) return bad(err, att.error());
+    auto ev = d->events();
+    if (!ev) return bad(err, ev.error());
+    if (info.status == schema::SessionStatus::running) {
+      // Nobody else runs it now: the previous run died without ending it.
+      double t = last_time(*att, *ev);
+      d->append_event({t, schema::utc_now_iso8601(), "crashed", "found running at start; marked crashed"});
+      d->set_status(schema::SessionStatus::crashed, "");
+      info.status = schema::SessionStatus::crashed;
+      err << "plm-experiment: " << o.db << ": session " << info.uuid << " was left running; marked crashed\n";
+    }
+    if (!o.resume) {
+      std::string what = info.status == schema::SessionStatus::completed
+                             ? "holds a completed session; use a new --db, or --force to move it aside"
+                             : std::string("holds an unfinished session (") + schema::to_string(info.status) +
+                                   "); use --resume to continue it or --force to move it aside";
+      return bad(err, InputError{o.db, "", what});
+    }
+    if (info.status == schema::SessionStatus::completed)
+      return bad(err, InputError{o.db, "", "the session is already completed; nothing to resume"});
+    if (!o.participant.empty() && o.participant != info.participant)
+      return bad(err, InputError{o.db, "session", "belongs to participant " + info.participant + ", not " + o.participant});
+    if (info.stimulus_set_hash != set->hash)
+      return bad(err, InputError{o.db, "session", "was recorded on stimulus set " + info.stimulus_set_name +
+                                                      " with another hash; pass the same set with --stimuli"});
+    auto c = study_config_from_json(nlohmann::json::parse(info.config_json, nullptr, false), o.db + ":config");
+    if (!c) return bad(err, c.error());
+    config = *c;  // the session continues under its own configuration
+    auto p = d->plan();
+    if (!p) return bad(err, p.error());
+    plan = *p;
+    resume = resume_point(*att);
+    start_s = last_time(*att, *ev) + 1.0;
+    seed = info.seed;
+    if (auto e = make_observer(seed)) return bad(err, *e);
+    if (auto s = d->set_status(schema::SessionStatus::running, ""); !s) return bad(err, s.error());
+    db.emplace(std::move(*d));
+    out << "resuming session " << info.uuid << " of " << info.participant << ": " << resume.answered << " of "
+        << config.trials << " trials answered\n";
+  } else {
+    if (o.resume) return bad(err, InputError{o.db, "", "no such session database to resume"});
+    if (o.participant.empty() && !replay) {
+      err << "plm-experiment: --participant ID is required (see --help)\n";
+      return 2;
+    }
+    seed = o.seed ? *o.seed : config.seed ? *config.seed : random_seed();
+    if (replay) seed = recorded_info->seed;
+    config.seed = seed;
+    if (auto e = make_observer(seed)) return bad(err, *e);
+    if (replay) {
+      plan = recorded_plan;
+    } else {
+      auto p = make_study_plan(config, set->ids(), seed);
+      if (!p) {
+        InputError e = p.error();
+        e.file = o.stimuli;
+        return bad(err, e);
+      }
+      plan = *p;
+    }
+    info.uuid = schema::new_uuid();
+    info.participant = replay ? (o.participant.empty() ? recorded_info->participant : o.participant) : o.participant;
+    info.started_at = schema::utc_now_iso8601();
+    info.status = schema::SessionStatus::running;
+    info.seed = seed;
+    info.design = config.design;
+    info.config_json = to_json(config).dump();
+    info.mode = replay ? "replay" : headless ? "headless" : "window";
+    if (observer_config) info.observer_json = to_json(*observer_config).dump();
+    if (replay) info.observer_json = nlohmann::json{{"replay", o.replay_path}, {"session", recorded_info->uuid}}.dump();
+    info.software_version = kVersion;
+    info.stimulus_set_name = set->name;
+    info.stimulus_set_hash = set->hash;
+    info.walkers_json = walker_metadata(*set).dump();
+    auto d = schema::SessionDb::create(o.db, info, plan);
+    if (!d) return bad(err, d.error());
+    db.emplace(std::move(*d));
+  }
+
+  // ---- run ----
+  SessionLog log(*db);
+  TrialScheduler scheduler(config, plan, log, resume);
+  install_signal_handlers();
+  int rc = 0;
+  if (headless) {
+    HeadlessOptions ho;
+    ho.start_s = start_s;
+    ho.time_scale = o.realtime ? o.time_scale : 0.0;
+    ho.stop = &g_stop;
+    std::optional<ReplayResponder> rep;
+    std::optional<ObserverResponder> obs;
+    Responder* responder = nullptr;
+    if (replay) responder = &rep.emplace(recorded_attempts);
+    else responder = &obs.emplace(*observer);
+    Status s = run_headless(scheduler, *responder, ho);
+    if (!s) {
+      err << "plm-experiment: " << s.error().to_string() << "\n";
+      rc = 1;
+    }
+  } else {
+    auto on_display = [&](const DisplayReport& d) {
+      db->set_display(d.gl_vendor, d.gl_renderer, d.width, d.height, d.refresh_hz);
+    };
+    auto r = window.run_session(wr, *set, config, scheduler, observer ? &*observer : nullptr, on_display, g_stop);
+    if (!r) {
+      if (!scheduler.finished()) scheduler.abort(0, "window: " + r.error().message);
+      db->set_status(schema::SessionStatus::aborted, schema::utc_now_iso8601());
+      return bad(err, r.error());
+    }
+    if (scheduler.sink_error()) {
+      err << "plm-experiment: " << scheduler.sink_error()->to_string() << "\n";
+      rc = 1;
+    }
+  }
+  if (!scheduler.finished()) scheduler.abort(0, "front end returned early");
+  schema::SessionStatus status = scheduler.final_status();
+  if (auto s = db->set_status(status, schema::utc_now_iso8601()); !s && rc == 0) {
+    err << "plm-experiment: " << s.error().to_string() << "\n";
+    rc = 1;
+  }
+
+  auto att = db->attempts();
+  if (!att) return bad(err, att.error());
+  int answered = count_outcome(*att, schema::Outcome::answered);
+  out << "session " << db->session_uuid() << " " << schema::to_string(status) << ": " << answered << " of "
+      << config.trials << " trials answered, " << count_outcome(*att, schema::Outcome::timeout) << " timeouts, "
+      << count_outcome(*att, schema::Outcome::aborted) << " aborted attempts -> " << o.db << "\n";
+
+  if (replay && rc == 0) {
+    // A recording that stopped without ending (a crash) makes the replay stop
+    // on the next screen, which it logs as an aborted attempt of its own.
+    std::vector<schema::AttemptRecord> replayed = *att;
+    if (replayed.size() == recorded_attempts.size() + 1 && replayed.back().outcome == schema::Outcome::aborted)
+      replayed.pop_back();
+    std::string diff = compare_attempts(recorded_attempts, replayed);
+    if (!diff.empty()) {
+      err << "plm-experiment: " << o.db << ": replay differs from " << o.replay_path << ": " << diff << "\n";
+      return 1;
+    }
+    out << "replay matches " << o.replay_path << ": " << att->size() << " attempts identical\n";
+    return 0;
+  }
+  if (rc != 0) return rc;
+  if (status != schema::SessionStatus::completed) {
+    out << "the session can be continued with --resume\n";
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace plm::experiment

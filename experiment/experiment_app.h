@@ -1,0 +1,80 @@
+#pragma once
+// The plm-experiment application: from parsed command-line options to a
+// finished session database. main.cpp only parses arguments and calls this.
+#include <atomic>
+#include <functional>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "experiment/observer.h"
+#include "experiment/study_config.h"
+#include "experiment/trial_scheduler.h"
+#include "schema/session_db.h"
+#include "stimuli/stimulus_set.h"
+
+namespace plm::experiment {
+
+struct ExperimentOptions {
+  std::string stimuli = "default21";  // set file or built-in name
+  std::string participant;
+  std::string db;
+  std::string config_path;     // "" = defaults
+  std::optional<long long> seed;
+  std::string simulate_path;   // OBSERVER.json, "" = a person
+  bool headless = false;
+  bool realtime = false;       // headless: follow the wall clock
+  double time_scale = 1.0;     // realtime: virtual seconds per wall second
+  bool resume = false;
+  bool force = false;
+  std::string replay_path;     // SESSION.sqlite to re-run
+  bool fullscreen = false;
+  int monitor = 0;
+  std::vector<std::string> preview;  // SET IDS... ; empty = no preview
+  int benchmark_frames = 0;
+  std::string write_config;    // FILE; "" = none
+  std::string screenshot_dir;  // windowed: save first frames of each screen kind
+  int preview_frames = 0;      // preview: stop after this many frames (0 = until closed)
+};
+
+// The window front end, injected by main.cpp when the build has one (the
+// library itself knows nothing of OpenGL). Mirrors experiment/gl/window_frontend.h.
+struct WindowRequest {
+  bool fullscreen = false;
+  int monitor = 0;
+  int width = 1280, height = 720;
+  std::string screenshot_dir;
+};
+struct DisplayReport {
+  std::string gl_vendor, gl_renderer;
+  int width = 0, height = 0;
+  double refresh_hz = 0;
+};
+struct WindowHooks {
+  std::function<Result<int>(const WindowRequest&, const StimulusSet&, const StudyConfig&, TrialScheduler&,
+                            SimulatedObserver*, const std::function<void(const DisplayReport&)>&,
+                            const std::atomic<bool>&)>
+      run_session;
+  std::function<Status(const WindowRequest&, const StimulusSet&, const StudyConfig&, const std::vector<std::string>&,
+                       int)>
+      run_preview;
+  std::function<Status(const WindowRequest&, const StimulusSet&, const StudyConfig&, int)> run_frame_benchmark;
+};
+
+// Exit codes: 0 completed (or a tool action done), 2 bad usage or input (one
+// line on `err`), 3 the session ended aborted (quit, signal; everything
+// saved, resumable), 1 an I/O failure during the session.
+int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::ostream& out, std::ostream& err);
+
+// Set by SIGINT/SIGTERM (install_signal_handlers); the session loop notices it
+// and ends the session as aborted with everything saved.
+std::atomic<bool>& stop_flag();
+void install_signal_handlers();
+
+
+// "" when two attempt lists hold the same trials (walkers, phases, outcome,
+// choices, click times, input method); otherwise the first difference.
+std::string compare_attempts(const std::vector<schema::AttemptRecord>& recorded,
+                             const std::vector<schema::AttemptRecord>& replayed);
+}  // namespace plm::experiment

@@ -1,0 +1,82 @@
+// plm-experiment: runs a forced-choice session (window, or headless with a
+// simulated observer), resumes, replays, previews stimuli. Logic in
+// experiment/experiment_app.cpp; this file parses arguments.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "experiment/experiment_app.h"
+#include "plm/version.h"
+
+#if PLM_HAVE_GL && __has_include("experiment/gl/window_frontend.h")
+#include "experiment/gl/window_frontend.h"
+#define PLM_WINDOW 1
+#endif
+
+namespace {
+
+plm::experiment::WindowHooks window_hooks() {
+  plm::experiment::WindowHooks h;
+#ifdef PLM_WINDOW
+  using namespace plm::experiment;
+  auto options = [](const WindowRequest& r) {
+    WindowOptions w;
+    w.fullscreen = r.fullscreen;
+    w.monitor = r.monitor;
+    w.width = r.width;
+    w.height = r.height;
+    w.screenshot_dir = r.screenshot_dir;
+    return w;
+  };
+  h.run_session = [options](const WindowRequest& r, const plm::StimulusSet& set, const StudyConfig& c,
+                            TrialScheduler& s, SimulatedObserver* o,
+                            const std::function<void(const DisplayReport&)>& ready, const std::atomic<bool>& stop) {
+    return run_windowed_session(options(r), set, c, s, o, [&](const DisplayInfo& d) {
+      ready(DisplayReport{d.gl_vendor, d.gl_renderer, d.width, d.height, d.refresh_hz});
+    }, stop);
+  };
+  h.run_preview = [options](const WindowRequest& r, const plm::StimulusSet& set, const StudyConfig& c,
+                            const std::vector<std::string>& ids, int frames) {
+    return run_preview(options(r), set, c, ids, frames);
+  };
+  h.run_frame_benchmark = [options](const WindowRequest& r, const plm::StimulusSet& set, const StudyConfig& c,
+                                    int frames) { return run_frame_benchmark(options(r), set, c, frames); };
+#endif
+  return h;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  plm::experiment::ExperimentOptions o;
+  CLI::App app{"plm-experiment: run a forced-choice walking-perception session (docs/plm-experiment.md)"};
+  app.set_version_flag("--version", plm::kVersion);
+  app.add_option("--stimuli", o.stimuli, "stimulus-set file or built-in set name")->capture_default_str();
+  app.add_option("--participant", o.participant, "participant id, recorded in the session");
+  app.add_option("--db", o.db, "session database file (SQLite) to create, or to resume");
+  app.add_option("--config", o.config_path, "study configuration JSON (--write-config writes the defaults)");
+  app.add_option("--seed", o.seed, "seed of the trial plan (default: the config's, else random; recorded)");
+  app.add_option("--simulate", o.simulate_path, "OBSERVER.json: a simulated participant answers");
+  app.add_flag("--headless", o.headless, "no window: a virtual clock (needs --simulate or --replay)");
+  app.add_flag("--realtime", o.realtime, "headless: follow the wall clock instead of running flat out");
+  app.add_option("--time-scale", o.time_scale, "with --realtime: virtual seconds per wall-clock second")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_flag("--resume", o.resume, "continue the crashed or aborted session in --db where it stopped");
+  app.add_flag("--force", o.force, "move an existing --db (or --write-config file) aside / replace it");
+  app.add_option("--replay", o.replay_path, "re-run a recorded session on its own plan with its recorded answers");
+  app.add_flag("--fullscreen", o.fullscreen, "full-screen window");
+  app.add_option("--monitor", o.monitor, "monitor for --fullscreen (0 = primary)")->check(CLI::NonNegativeNumber);
+  app.add_option("--preview", o.preview, "SET [IDS...]: show walkers of a set in the grid, looping")->expected(1, -1);
+  app.add_option("--preview-frames", o.preview_frames, "stop the preview after this many frames (0 = until closed)");
+  app.add_option("--benchmark-frames", o.benchmark_frames, "render N frames of the grid and print frame times")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--screenshots", o.screenshot_dir, "save the first frame of each screen kind as PNG here");
+  app.add_option("--write-config", o.write_config, "write the default study configuration to FILE and exit");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "plm-experiment: " << e.what() << " (see --help)\n";
+    return 2;
+  }
+  return plm::experiment::run_experiment(o, window_hooks(), std::cout, std::cerr);
+}
