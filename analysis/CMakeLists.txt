@@ -9,7 +9,7 @@ target_include_directories(plm_analysis PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_
 target_include_directories(plm_analysis PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(plm_analysis
   PUBLIC plm_schema plm_stimuli Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE plm_version)
+  PRIVATE plm_version Threads::Threads)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   add_executable(plm-analyze main.cpp)

@@ -77,13 +77,17 @@ Image membership_figure(const Eigen::MatrixXd& M, const std::vector<std::string>
     const double x = 0.5 * (px(after_rank) + px(after_rank + 1));
     draw_line(im, x, top, x, top + ph, kGreen, 3);
   }
+  int legend_x = left + 10;
   for (int k = 0; k < std::min<int>(2, static_cast<int>(M.cols())); ++k) {
     for (int r = 0; r + 1 < n; ++r)
       draw_line(im, px(r), py(M(order[r], k)), px(r + 1), py(M(order[r + 1], k)), kCluster[k], 2);
     for (int r = 0; r < n; ++r) fill_disc(im, px(r), py(M(order[r], k)), 4, kCluster[k]);
     const std::string name = k < static_cast<int>(names.size()) ? names[k] : "cluster " + std::to_string(k + 1);
-    fill_rect(im, left + 10 + k * 220, top + ph + 52, left + 24 + k * 220, top + ph + 62, kCluster[k]);
-    draw_text(im, left + 30 + k * 220, top + ph + 50, "\"" + name + "\" membership", kBlack, 2);
+    // Legend entries side by side, each as wide as its text.
+    const std::string entry = "\"" + name + "\" membership";
+    fill_rect(im, legend_x, top + ph + 52, legend_x + 14, top + ph + 62, kCluster[k]);
+    draw_text(im, legend_x + 20, top + ph + 50, entry, kBlack, 2);
+    legend_x += 20 + text_width(entry, 2) + 30;
   }
   draw_line(im, left, top + ph, left + pw, top + ph, kBlack);
   draw_line(im, left, top, left, top + ph, kBlack);

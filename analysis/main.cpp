@@ -95,7 +95,7 @@ int run_analyze(int argc, char** argv) {
   app.add_option("sessions", inputs, "session databases (*.sqlite) and folders of them");
   app.add_option("--out", out, "output folder")->required();
   app.add_flag("--include-incomplete", inc.include_incomplete, "also count answered trials of aborted/crashed sessions");
-  app.add_option("--exclude", inc.exclude, "leave out a participant (repeatable)");
+  app.add_option("--exclude", inc.exclude, "leave out a participant (repeatable)")->allow_extra_args(false);
   app.add_option("--max-median-rt", max_rt, "exclude participants whose median response time exceeds S seconds");
   app.add_option("--max-timeout-share", max_timeouts, "exclude participants whose share of timed-out attempts exceeds F");
   app.add_option("--seed", opt.seed, "seed for k-means, split-half and bootstrap")->capture_default_str();

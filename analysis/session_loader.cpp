@@ -1,6 +1,9 @@
 #include "analysis/session_loader.h"
 
 #include <algorithm>
+#include <atomic>
+#include <optional>
+#include <thread>
 #include <filesystem>
 #include <map>
 #include <unordered_map>
@@ -49,6 +52,34 @@ Result<std::vector<WalkerInfo>> parse_walkers(const std::string& file, const std
   return w;
 }
 
+struct RawSession {
+  schema::SessionInfo info;
+  std::vector<schema::AttemptRecord> attempts;
+};
+
+// Everything in one database file, or the first problem with it.
+struct RawFile {
+  std::optional<InputError> error;
+  std::vector<RawSession> sessions;
+};
+
+RawFile read_file(const std::string& file) {
+  RawFile out;
+  auto db = schema::SessionDb::open_read_only(file);
+  if (!db) return {db.error(), {}};
+  auto uuids = db->session_uuids();
+  if (!uuids) return {uuids.error(), {}};
+  if (uuids->empty()) return {InputError{file, "session", "the database holds no session"}, {}};
+  for (const std::string& u : *uuids) {
+    auto info = db->session(u);
+    if (!info) return {info.error(), {}};
+    auto rows = db->attempts(u);
+    if (!rows) return {rows.error(), {}};
+    out.sessions.push_back({std::move(*info), std::move(*rows)});
+  }
+  return out;
+}
+
 struct Loader {
   Study study;
   std::unordered_map<std::string, int> walker_index;
@@ -67,30 +98,29 @@ struct Loader {
     return k;
   }
 
-  Status add_session(const schema::SessionDb& db, const std::string& file, const std::string& uuid) {
-    auto info = db.session(uuid);
-    if (!info) return info.error();
-    auto& hf = files_by_hash[info->stimulus_set_hash];
-    if (hf.empty()) hash_order.push_back(info->stimulus_set_hash);
+  Status add_session(const std::string& file, RawSession&& raw) {
+    auto info = std::move(raw.info);
+    const std::string uuid = info.uuid;
+    auto& hf = files_by_hash[info.stimulus_set_hash];
+    if (hf.empty()) hash_order.push_back(info.stimulus_set_hash);
     if (hf.empty() || hf.back() != file) hf.push_back(file);
     if (study.walkers.empty() && study.sessions.empty()) {
-      auto w = parse_walkers(file, info->walkers_json);
+      auto w = parse_walkers(file, info.walkers_json);
       if (!w) return w.error();
       for (const auto& wi : *w) {
         if (walker_index.count(wi.id)) return InputError{file, "session walkers", "walker id " + wi.id + " repeats"};
         walker_index.emplace(wi.id, static_cast<int>(study.walkers.size()));
         study.walkers.push_back(wi);
       }
-      study.stimulus_set_hash = info->stimulus_set_hash;
-      study.stimulus_set_name = info->stimulus_set_name;
+      study.stimulus_set_hash = info.stimulus_set_hash;
+      study.stimulus_set_name = info.stimulus_set_name;
     } else {
-      info->walkers_json.clear();  // same set: the first session's copy serves
+      info.walkers_json.clear();  // same set: the first session's copy serves
     }
-    auto rows = db.attempts(uuid);
-    if (!rows) return rows.error();
+    const std::vector<schema::AttemptRecord>* rows = &raw.attempts;
     SessionEntry s;
     s.file = file;
-    s.info = std::move(*info);
+    s.info = std::move(info);
     s.attempts.reserve(rows->size());
     for (const schema::AttemptRecord& a : *rows) {
       AttemptRow r;
@@ -140,15 +170,32 @@ Result<Study> load_study(const std::vector<std::string>& inputs) {
   auto files = expand_inputs(inputs);
   if (!files) return files.error();
   Loader L;
-  for (const std::string& file : *files) {
-    auto db = schema::SessionDb::open_read_only(file);
-    if (!db) return db.error();
-    auto uuids = db->session_uuids();
-    if (!uuids) return uuids.error();
-    if (uuids->empty()) return InputError{file, "session", "the database holds no session"};
-    for (const std::string& u : *uuids)
-      if (auto s = L.add_session(*db, file, u); !s) return s.error();
-    L.study.files.push_back(file);
+  // Opening a database costs mostly file-system work, so files are read by a
+  // few threads in batches; they are then merged in input order on this
+  // thread, which keeps the result and the first error reported deterministic
+  // and the memory bounded by one batch.
+  const size_t threads = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, 8);
+  const size_t batch = 64 * threads;
+  for (size_t b0 = 0; b0 < files->size(); b0 += batch) {
+    const size_t b1 = std::min(files->size(), b0 + batch);
+    std::vector<RawFile> raw(b1 - b0);
+    std::atomic<size_t> next{b0};
+    auto work = [&] {
+      for (size_t i; (i = next.fetch_add(1)) < b1;) raw[i - b0] = read_file((*files)[i]);
+    };
+    std::vector<std::thread> pool;
+    for (size_t t = 1; t < std::min(threads, b1 - b0); ++t) pool.emplace_back(work);
+    work();
+    for (auto& t : pool) t.join();
+    for (size_t i = b0; i < b1; ++i) {
+      RawFile& r = raw[i - b0];
+      if (r.error) return *r.error;
+      for (RawSession& s : r.sessions)
+        if (auto st = L.add_session((*files)[i], std::move(s)); !st) return st.error();
+      r.sessions.clear();
+      r.sessions.shrink_to_fit();
+      L.study.files.push_back((*files)[i]);
+    }
   }
   if (L.hash_order.size() > 1) {
     // One line naming every set and its files, so the user sees what to split.

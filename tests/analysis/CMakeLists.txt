@@ -2,7 +2,7 @@
 # layer, the real plm-analyze executable, and the report in headless Chromium.
 set(PLM_ANALYSIS_TEST_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/maths_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sim_study.cpp)
-foreach(f study_test.cpp cli_test.cpp)
+foreach(f study_test.cpp cli_test.cpp figures_test.cpp)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${f})
     list(APPEND PLM_ANALYSIS_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${f})
   endif()
@@ -17,6 +17,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.cpp)
   add_executable(analysis_browser_tests ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.cpp
                  ${CMAKE_CURRENT_SOURCE_DIR}/sim_study.cpp)
   target_link_libraries(analysis_browser_tests PRIVATE plm_test_common plm_analysis)
+  target_include_directories(analysis_browser_tests PRIVATE ${STB_INCLUDE_DIR})
   add_dependencies(analysis_browser_tests plm-analyze)
   gtest_discover_tests(analysis_browser_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS browser)
 endif()

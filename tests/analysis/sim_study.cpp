@@ -82,8 +82,9 @@ schema::SessionInfo session_info(const std::string& participant, int n_walkers, 
 }
 
 std::string write_session(const std::string& path, const schema::SessionInfo& info,
-                          const std::vector<Choice>& choices, int timeout_every, schema::SessionStatus status) {
-  auto id = [](int w) { return "W" + std::to_string(w); };
+                          const std::vector<Choice>& choices, int timeout_every, schema::SessionStatus status,
+                          const std::vector<std::string>& ids) {
+  auto id = [&](int w) { return ids.empty() ? "W" + std::to_string(w) : ids[w]; };
   std::vector<schema::PlannedScreen> plan;
   auto db = schema::SessionDb::create(path, info, plan);
   if (!db) return db.error().to_string();
@@ -125,6 +126,21 @@ std::string write_session(const std::string& path, const schema::SessionInfo& in
   auto st = db->set_status(status, schema::utc_now_iso8601());
   if (!st) return st.error().to_string();
   return "";
+}
+
+std::vector<std::string> paper_walker_ids() {
+  std::vector<std::string> ids;
+  for (int i = 1; i <= 14; ++i) ids.push_back("M" + std::to_string(i));
+  for (int i = 1; i <= 7; ++i) ids.push_back("F" + std::to_string(i));
+  return ids;
+}
+
+std::string paper_walkers_json() {
+  std::string s = "[";
+  const auto ids = paper_walker_ids();
+  for (size_t i = 0; i < ids.size(); ++i)
+    s += std::string(i ? "," : "") + "{\"id\":\"" + ids[i] + "\",\"label\":\"" + (i < 14 ? "male" : "female") + "\"}";
+  return s + "]";
 }
 
 }  // namespace plm::analysis::testing

@@ -37,6 +37,11 @@ schema::SessionInfo session_info(const std::string& participant, int n_walkers, 
 // Status is set to `status`. Returns "" or an error line.
 std::string write_session(const std::string& path, const schema::SessionInfo& info,
                           const std::vector<Choice>& choices, int timeout_every,
-                          schema::SessionStatus status = schema::SessionStatus::completed);
+                          schema::SessionStatus status = schema::SessionStatus::completed,
+                          const std::vector<std::string>& ids = {});
+
+// The paper's walkers: M1..M14 labelled "male", then F1..F7 labelled "female".
+std::vector<std::string> paper_walker_ids();
+std::string paper_walkers_json();
 
 }  // namespace plm::analysis::testing

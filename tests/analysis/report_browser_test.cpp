@@ -1,0 +1,86 @@
+// The report of a simulated 29-participant study rendered by headless Chromium
+// (label "browser"): the page loads offline and its figures are drawn.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wsign-compare"
+#endif
+#define STB_IMAGE_IMPLEMENTATION
+#define STB_IMAGE_STATIC
+#include <stb_image.h>
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+
+#include "cli_helpers.h"
+#include "sim_study.h"
+
+namespace fs = std::filesystem;
+using namespace plm::analysis::testing;
+
+namespace {
+
+std::string find_chromium() {
+  for (const char* p : {"/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome"})
+    if (fs::exists(p)) return p;
+  return "";
+}
+
+// Fraction of pixels that are not (near) white: a blank page scores ~0.
+double ink(const std::string& png, int* w, int* h) {
+  int n = 0;
+  unsigned char* px = stbi_load(png.c_str(), w, h, &n, 3);
+  if (!px) return -1;
+  long dark = 0;
+  for (long i = 0; i < static_cast<long>(*w) * *h; ++i)
+    dark += px[3 * i] < 200 || px[3 * i + 1] < 200 || px[3 * i + 2] < 200;
+  stbi_image_free(px);
+  return static_cast<double>(dark) / (static_cast<double>(*w) * *h);
+}
+
+}  // namespace
+
+TEST(ReportBrowser, SimulatedPaperStudyRendersInChromium) {
+  const std::string chromium = find_chromium();
+  if (chromium.empty()) GTEST_SKIP() << "chromium not installed; the report is not checked in a browser";
+  TempDir d;
+  // 29 participants, 63 trials each, on walkers M1..M14 and F1..F7 with a planted gender split.
+  const Eigen::MatrixXd planted = planted_two_groups(21, 14, 4);
+  const auto ids = paper_walker_ids();
+  fs::create_directories(d.file("sessions"));
+  for (int p = 0; p < 29; ++p) {
+    auto info = session_info("P" + std::to_string(p + 1), 21, 14);
+    info.walkers_json = paper_walkers_json();
+    const auto c = simulate_choices(planted, 1, 63, 0.08, 1000 + p);
+    ASSERT_EQ(write_session(d.file("sessions/P" + std::to_string(p + 1) + ".sqlite"), info, c, 8,
+                            plm::schema::SessionStatus::completed, ids),
+              "");
+  }
+  const std::string out = d.file("results");
+  const RunResult r = run_analyze(d, q(d.file("sessions")) + " --out " + q(out));
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::printf("%s", r.out.c_str());
+  const std::string shot = d.file("report.png");
+  const std::string profile = d.file("chromium-profile");
+  const std::string cmd = "'" + chromium +
+                          "' --headless --no-sandbox --disable-gpu --disable-background-networking "
+                          "--disable-component-update --disable-sync --no-first-run --user-data-dir='" +
+                          profile + "' --screenshot='" + shot + "' --window-size=1200,2600 'file://" + out +
+                          "/report.html' >'" + d.file("chromium.log") + "' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(d.file("chromium.log"));
+  ASSERT_TRUE(fs::exists(shot));
+  int w = 0, h = 0;
+  const double page = ink(shot, &w, &h);
+  EXPECT_EQ(w, 1200);
+  EXPECT_GT(page, 0.05) << "the screenshot is nearly blank";
+  const double heat = ink(out + "/heatmap.png", &w, &h);
+  EXPECT_GT(heat, 0.3) << "the heat map is nearly blank";
+  std::printf("screenshot: %s (ink %.2f)\n", shot.c_str(), page);
+}
