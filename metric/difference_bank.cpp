@@ -36,14 +36,12 @@ DifferenceBank::DifferenceBank(const std::vector<WalkerFeatures>& walkers, std::
   joints_ = samples_ > 0 ? static_cast<int>(walkers_[0].rotations[0].size()) : 0;
   if (!store) return;
   const size_t block = static_cast<size_t>(samples_) * samples_ * joints_;
-  log_x_.resize(block * pairs_.size());
+  x_.resize(block * pairs_.size());
   parallel_for(pair_count(), threads_, [&](int p, int) {
     std::vector<double> x;
     raw_block(p, x);
-    float* dst = log_x_.data() + block * p;
-    // log x lets any power or scale be applied with one exp per entry later.
-    for (size_t e = 0; e < block; ++e)
-      dst[e] = x[e] > 0 ? static_cast<float>(std::log(x[e])) : -std::numeric_limits<float>::infinity();
+    float* dst = x_.data() + block * p;
+    for (size_t e = 0; e < block; ++e) dst[e] = static_cast<float>(x[e]);
   });
 }
 
@@ -62,14 +60,16 @@ void DifferenceBank::raw_block(int pair, std::vector<double>& x) const {
     }
 }
 
-std::vector<PhaseGroupTable> DifferenceBank::tables(const std::vector<ShapeSpec>& shapes) const {
+std::vector<PhaseGroupTable> DifferenceBank::tables(const std::vector<ShapeSpec>& shapes,
+                                                    const std::vector<std::vector<int>>& phases) const {
   const int n = samples_, J = joints_, G = groups_.group_count(), S = static_cast<int>(shapes.size());
+  const int K = phases.empty() ? n : static_cast<int>(phases[0].size());
   std::vector<PhaseGroupTable> out(S);
   for (auto& t : out) {
     t.pairs = pair_count();
-    t.phases = n;
+    t.phases = K;
     t.groups = G;
-    t.values.assign(static_cast<size_t>(t.pairs) * n * G, 0.0);
+    t.values.assign(static_cast<size_t>(t.pairs) * K * G, 0.0);
   }
   // A joint may sit in several groups (labs can overlap groups); list them per joint.
   std::vector<std::vector<int>> groups_of(J);
@@ -80,7 +80,8 @@ std::vector<PhaseGroupTable> DifferenceBank::tables(const std::vector<ShapeSpec>
     std::vector<double> raw;
     Eigen::ArrayXf u(n);
     if (!stored()) raw_block(p, raw);
-    for (int phi = 0; phi < n; ++phi)
+    for (int q = 0; q < K; ++q) {
+      const int phi = phases.empty() ? q : phases[p][q];
       for (int k = 0; k < J; ++k) {
         if (groups_of[k].empty()) continue;
         const size_t off = (static_cast<size_t>(phi) * J + k) * n;
@@ -88,23 +89,25 @@ std::vector<PhaseGroupTable> DifferenceBank::tables(const std::vector<ShapeSpec>
           const ShapeSpec& sh = shapes[s];
           double sum = 0.0;
           if (stored()) {
-            // Vectorised float path from log x: u = x/scale = exp(log x − log scale).
-            Eigen::Map<const Eigen::ArrayXf> l(log_x_.data() + block * p + off, n);
-            const float ls = static_cast<float>(std::log(sh.scale));
+            // Vectorised float path: u = x / scale, then the shaping.
+            Eigen::Map<const Eigen::ArrayXf> x(x_.data() + block * p + off, n);
+            u = x * static_cast<float>(1.0 / sh.scale);
             switch (sh.shaping) {
-              case Shaping::squared: u = ((l - ls) * 2.0f).exp(); break;
-              case Shaping::manhattan: u = (l - ls).exp(); break;
-              case Shaping::sigmoid: u = (l - ls).exp(); u = u / (1.0f + u); break;
-              case Shaping::power: u = ((l - ls) * static_cast<float>(sh.n)).exp(); break;
+              case Shaping::squared: u = u * u; break;
+              case Shaping::manhattan: break;
+              case Shaping::sigmoid: u = u / (1.0f + u); break;
+              // uⁿ = exp(n·log u); log 0 = −inf gives exactly 0.
+              case Shaping::power: u = (u.log() * static_cast<float>(sh.n)).exp(); break;
             }
-            sum = u.cast<double>().sum();
+            sum = u.sum();
           } else {
             for (int i = 0; i < n; ++i) sum += shape(sh.shaping, raw[off + i], sh.n, sh.scale);
           }
-          double* row = out[s].values.data() + (static_cast<size_t>(p) * n + phi) * G;
+          double* row = out[s].values.data() + (static_cast<size_t>(p) * K + q) * G;
           for (int g : groups_of[k]) row[g] += sum / n;
         }
       }
+    }
   });
   return out;
 }

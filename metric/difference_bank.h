@@ -31,20 +31,23 @@ struct ShapeSpec {
 };
 
 // Per-joint differences of every pair at every phase for one component. When
-// `store` is true it keeps log x as float ([pair][φ][k][i]; 4·N²·#J bytes per
-// pair) so that tables for new shapes (power n, sigmoid scale) cost one exp per
-// entry; otherwise tables() recomputes the differences from the features.
+// `store` is true it keeps x as float ([pair][φ][k][i]; 4·N²·#J bytes per pair)
+// so that tables for new shapes (power n, sigmoid scale) need no pass over the
+// features; otherwise tables() recomputes the differences from the features.
 class DifferenceBank {
  public:
   DifferenceBank(const std::vector<WalkerFeatures>& walkers, std::vector<std::pair<int, int>> pairs,
                  Component component, const WeightGroups& groups, bool store, int threads);
 
   // Tables for several shapes in one pass over the differences.
-  std::vector<PhaseGroupTable> tables(const std::vector<ShapeSpec>& shapes) const;
+  //   phases  empty = all N phases; else #pairs lists of equal length K: the
+  //           table then has K "phases", entry q of pair p being phase phases[p][q]
+  std::vector<PhaseGroupTable> tables(const std::vector<ShapeSpec>& shapes,
+                                      const std::vector<std::vector<int>>& phases = {}) const;
 
   int pair_count() const { return static_cast<int>(pairs_.size()); }
   int samples() const { return samples_; }
-  bool stored() const { return !log_x_.empty(); }
+  bool stored() const { return !x_.empty(); }
 
  private:
   void raw_block(int pair, std::vector<double>& x) const;  // [φ][k][i] differences of one pair
@@ -56,7 +59,7 @@ class DifferenceBank {
   int threads_ = 1;
   int samples_ = 0;
   int joints_ = 0;
-  std::vector<float> log_x_;
+  std::vector<float> x_;
 };
 
 }  // namespace plm

@@ -22,16 +22,16 @@ uint64_t align(const PhaseGroupTable& P, const std::vector<int>& rows, const std
                std::vector<int>& phase) {
   const int G = P.groups;
   uint64_t h = 1469598103934665603ull;
+  const Eigen::Map<const Eigen::VectorXd> wv(w.data(), G);
+  Eigen::VectorXd s(P.phases);
   for (int p : rows) {
-    double best = std::numeric_limits<double>::infinity();
-    int at = 0;
-    for (int f = 0; f < P.phases; ++f) {
-      const double* r = P.row(p, f);
-      double s = 0.0;
-      for (int g = 0; g < G; ++g) s += r[g] * w[g];
-      if (s < best) best = s, at = f;
-    }
-    phase[p] = at;
+    // All phases at once: a (phases × G) by G product.
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> M(P.row(p, 0),
+                                                                                                    P.phases, G);
+    s.noalias() = M * wv;
+    Eigen::Index at = 0;
+    s.minCoeff(&at);
+    phase[p] = static_cast<int>(at);
     h = (h ^ static_cast<uint64_t>(at + 1)) * 1099511628211ull;
   }
   return h;

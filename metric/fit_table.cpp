@@ -41,6 +41,47 @@ double grid_then_golden(F&& f, double lo, double hi, int grid, int iterations) {
   return best_x;
 }
 
+// Phases per pair where a clip distance is likely to be minimal, for the outer
+// searches (a 1-D search evaluates many shapes; restricting each pair to K
+// candidate phases makes an evaluation K/N as costly). Votes: the argmin of
+// each table under uniform, one-hot and the given fitted weights; the K most
+// voted, padded with neighbours of the winner. The final fit at the chosen
+// parameter uses all N phases, so the reported cell is exact.
+std::vector<std::vector<int>> candidate_phases(const std::vector<const PhaseGroupTable*>& tables,
+                                               const std::vector<std::vector<double>>& fitted, int K) {
+  const int P = tables[0]->pairs, N = tables[0]->phases;
+  K = std::min(K, N);
+  std::vector<std::vector<int>> out(P);
+  for (int p = 0; p < P; ++p) {
+    std::vector<int> votes(N, 0);
+    for (const PhaseGroupTable* T : tables) {
+      const int G = T->groups;
+      std::vector<std::vector<double>> trials = {std::vector<double>(G, 1.0)};
+      for (int g = 0; g < G; ++g) {
+        trials.push_back(std::vector<double>(G, 0.0));
+        trials.back()[g] = 1.0;
+      }
+      for (const auto& w : fitted)
+        if (static_cast<int>(w.size()) == G) trials.push_back(w);
+      for (const auto& w : trials) {
+        int at = 0;
+        predict(*T, p, w, 0.0, &at);
+        ++votes[at];
+      }
+    }
+    std::vector<int> order(N);
+    for (int f = 0; f < N; ++f) order[f] = f;
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return votes[a] > votes[b]; });
+    std::vector<int>& c = out[p];
+    for (int f : order)
+      if (votes[f] > 0 && static_cast<int>(c.size()) < K) c.push_back(f);
+    for (int d = 1; static_cast<int>(c.size()) < K; ++d)
+      for (int f : {(order[0] + d) % N, (order[0] - d + N) % N})
+        if (static_cast<int>(c.size()) < K && std::find(c.begin(), c.end(), f) == c.end()) c.push_back(f);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<FitCell> table_cells() {
@@ -144,16 +185,17 @@ FitTable fit_table(const std::vector<WalkerFeatures>& features, const std::vecto
   inner.starts = std::max(20, opt.fit.starts / 10);
 
   // Tables of a cell for given n and scales.
-  auto tables_for = [&](const FitCell& c, double n, const std::vector<double>& scales) {
+  auto tables_for = [&](const FitCell& c, double n, const std::vector<double>& scales,
+                        const std::vector<std::vector<int>>& candidates = {}) {
     std::vector<PhaseGroupTable> parts;
     for (size_t t = 0; t < c.components.size(); ++t) {
       const int k = static_cast<int>(c.components[t]);
       const int fixed_index = c.shaping == Shaping::squared ? 0 : c.shaping == Shaping::manhattan ? 1 : 2;
-      if (c.shaping != Shaping::power && scales[t] == 1.0) {
+      if (c.shaping != Shaping::power && scales[t] == 1.0 && candidates.empty()) {
         parts.push_back(fixed[k][fixed_index]);
       } else {
         const auto t1 = Clock::now();
-        parts.push_back(bank[k]->tables({{c.shaping, n, scales[t]}})[0]);
+        parts.push_back(bank[k]->tables({{c.shaping, n, scales[t]}}, candidates)[0]);
         table.time.outer_tables += since(t1);
       }
     }
@@ -167,26 +209,36 @@ FitTable fit_table(const std::vector<WalkerFeatures>& features, const std::vecto
   for (size_t ci = 0; ci < cells.size(); ++ci) {
     FitCell& c = cells[ci];
     std::vector<std::vector<double>> warm;
+    std::vector<std::vector<int>> cand;
+    if (c.shaping == Shaping::power || (c.fit_scale && c.components.size() == 1)) {
+      std::vector<const PhaseGroupTable*> ts;
+      std::vector<std::vector<double>> fitted;
+      for (Component k : c.components)
+        for (int s = 0; s < 3; ++s) ts.push_back(&fixed[static_cast<int>(k)][s]);
+      for (const FitCell& o : cells)
+        if (!o.w.empty() && o.components.size() == 1) fitted.push_back(o.w);
+      cand = candidate_phases(ts, fitted, 12);
+    }
     if (c.shaping == Shaping::power) {
       // Outer 1-D search on n (one n for all components of the cell), exact inner fit.
       auto f = [&](double n) {
-        const PhaseGroupTable T = tables_for(c, n, c.scales);
+        const PhaseGroupTable T = tables_for(c, n, c.scales, cand);
         const FitResult r = fit_weights(T, target, {}, inner, warm);
         account(r);
         warm = {r.w};
         return r.sse;
       };
-      c.n = grid_then_golden(f, 0.05, 3.0, 7, 12);
+      c.n = grid_then_golden(f, 0.05, 3.0, 6, 10);
     } else if (c.fit_scale && c.components.size() == 1) {
       // Outer search on log10 s over four decades around the natural unit.
       auto f = [&](double ls) {
-        const PhaseGroupTable T = tables_for(c, 1.0, {std::pow(10.0, ls)});
+        const PhaseGroupTable T = tables_for(c, 1.0, {std::pow(10.0, ls)}, cand);
         const FitResult r = fit_weights(T, target, {}, inner, warm);
         account(r);
         warm = {r.w};
         return r.sse;
       };
-      c.scales[0] = std::pow(10.0, grid_then_golden(f, -3.0, 1.0, 7, 12));
+      c.scales[0] = std::pow(10.0, grid_then_golden(f, -3.0, 1.0, 6, 10));
     } else if (c.fit_scale) {
       // All three: each component keeps the scale its own cell found.
       for (size_t t = 0; t < c.components.size(); ++t)

@@ -88,9 +88,15 @@ TEST(PlantedTruth, NoisyMatrixRecoversWeightsAndShuffledControlFitsFarWorse) {
   const auto t = plm::fit_table(p.features, p.pairs, p.target, plm::mannequin_weight_groups(),
                                 options("positions-manhattan"));
   const auto& c = t.cells[0];
-  // Tolerance: every group within 0.25 of the true weight (the largest is 2.0).
+  // Tolerance: every group within 0.35 of the true weight (the largest is 2.0; head and
+  // pelvis positions are partly collinear with the legs', so noise moves weight between them).
   for (int g = 0; g < 9; ++g)
-    EXPECT_NEAR(c.w[g], kTrueW[g], 0.25) << plm::mannequin_weight_groups().names[g] << " sigma " << sigma;
+    EXPECT_NEAR(c.w[g], kTrueW[g], 0.35) << plm::mannequin_weight_groups().names[g] << " sigma " << sigma;
+  // The fitted model reproduces the noise-free planted distances far better than the noise level.
+  double err = 0;
+  for (size_t k = 0; k < exact.target.size(); ++k)
+    err += (c.predicted[k] - exact.target[k]) * (c.predicted[k] - exact.target[k]) / exact.target.size();
+  EXPECT_LT(std::sqrt(err), 0.5 * sigma);
   // The residual is the noise: RMSE close to σ.
   EXPECT_LT(c.rmse, 1.3 * sigma);
 
