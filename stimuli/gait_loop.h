@@ -24,7 +24,9 @@ struct GaitLoop {
 // Detects the period from the self-similarity map, picks the steadiest stretch, blends two periods into a
 // seamless loop and moves it into the walk-in-place display frame (DESIGN.md). Works on any skeleton
 // (used on the retargeted mannequin clip). Refuses, with a clear message, a clip without one full cycle
-// plus the blend window of steady walking.
+// plus the blend window of steady walking. The loop holds round(period_frames) frames sampled at
+// uniform phase; its frame_rate is set to frames / period_s (within half a frame per cycle of the
+// clip's), so the played period is the detected one.
 Result<GaitLoop> make_gait_loop(const Clip& clip, const GaitLoopOptions& options = {});
 
 // The display frame alone: removes mean forward progression and mean heading of a looping clip;
@@ -32,6 +34,10 @@ Result<GaitLoop> make_gait_loop(const Clip& clip, const GaitLoopOptions& options
 Clip to_walk_in_place(const Clip& loop);
 
 // Pose jump at the wrap of a loop divided by the median frame-to-frame change.
+// Both on global joint positions (FK, root included, mean over joints, metres); the jump is the
+// step across the wrap (last frame -> frame 0) minus the mean of the two steps beside it, so a
+// smooth loop scores ~0 and a discontinuity of one ordinary frame step scores 1. Fewer than 4
+// frames: infinity. See docs/gait-loops.md for every step of the construction.
 double seam_error(const Clip& loop);
 
 }  // namespace plm
