@@ -1,0 +1,25 @@
+# End-to-end tests: the real executables on real files.
+set(PLM_E2E_LIBS plm_stimuli)
+if(TARGET plm_metric)
+  list(APPEND PLM_E2E_LIBS plm_metric)
+endif()
+
+add_executable(e2e_tests pipeline_test.cpp recovery_test.cpp real_walks_test.cpp)
+target_link_libraries(e2e_tests PRIVATE plm_test_common ${PLM_E2E_LIBS})
+gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e TIMEOUT 600)
+
+add_executable(e2e_gui_tests gui_smoke_test.cpp)
+target_link_libraries(e2e_gui_tests PRIVATE plm_test_common)
+gtest_discover_tests(e2e_gui_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "e2e;gui" TIMEOUT 300)
+
+# The executables must be built before these tests run.
+foreach(tool plm-stimuli plm-experiment plm-analyze plm-fit)
+  if(TARGET ${tool})
+    add_dependencies(e2e_tests ${tool})
+    add_dependencies(e2e_gui_tests ${tool})
+  endif()
+endforeach()
+
+add_test(NAME e2e.install_example
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_example_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(e2e.install_example PROPERTIES LABELS e2e TIMEOUT 300)
