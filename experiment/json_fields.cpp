@@ -1,10 +1,18 @@
 #include "experiment/json_fields.h"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
 namespace plm::experiment {
+namespace {
+std::string short_number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+}  // namespace
 
 Result<nlohmann::json> read_json_object_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -49,7 +57,7 @@ void JsonFields::number(const std::string& key, double& out, double lo, double h
   if (!v->is_number()) return fail(key, "expected a number");
   double x = v->get<double>();
   if (!std::isfinite(x) || x < lo || x > hi)
-    return fail(key, "expected a number in [" + nlohmann::json(lo).dump() + ", " + nlohmann::json(hi).dump() + "]");
+    return fail(key, "expected a number in [" + short_number(lo) + ", " + short_number(hi) + "]");
   out = x;
 }
 

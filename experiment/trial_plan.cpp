@@ -63,14 +63,26 @@ struct Balance {
             for (int d = c + 1; d < n; ++d) quads.push_back({a, b, c, d});
   }
   int& p(int a, int b) { return pair[size_t(a * n + b)]; }
+  bool even() const {
+    auto spread_ok = [](const std::vector<int>& v, auto&& use) {
+      int lo = 1 << 30, hi = -1;
+      for (size_t i = 0; i < v.size(); ++i)
+        if (use(i)) lo = std::min(lo, v[i]), hi = std::max(hi, v[i]);
+      return hi - lo <= 1;
+    };
+    auto off_diagonal = [&](size_t i) { return i / size_t(n) != i % size_t(n); };
+    auto all = [](size_t) { return true; };
+    return spread_ok(pair, off_diagonal) && spread_ok(appear, all) && spread_ok(pos, all);
+  }
   // Pair counts dominate (the design's purpose), walker appearances break
   // ties. Costs grow geometrically with the excess over the current minimum,
   // so raising a pair (or walker) that is already ahead is avoided first.
   int pmin = 0, amin = 0;
   static long long steep(int excess, long long base) {
-    long long v = 1;
-    for (int i = 0; i < excess && i < 6; ++i) v *= base;
-    return v;
+    static constexpr long long p8[7] = {1, 8, 64, 512, 4096, 32768, 262144};
+    static constexpr long long p64[7] = {1, 64, 4096, 262144, 16777216, 1073741824, 68719476736};
+    int e = std::clamp(excess, 0, 6);
+    return base == 8 ? p8[e] : p64[e];
   }
   long long cost(const std::array<int, 4>& q) {
     long long pc = 0, ac = 0;
@@ -174,6 +186,8 @@ void improve(std::vector<std::array<int, 4>>& block, Balance& b, Rng& r) {
   if (block.empty()) return;
   const int iterations = 6000 * int(block.size());
   for (int it = 0; it < iterations; ++it) {
+    // Every count within one of its minimum is as even as integers allow: done.
+    if (it % 2048 == 0 && b.even()) break;
     auto& q = block[size_t(r.below(int(block.size())))];
     int move = r.below(3);
     if (move == 0) {
