@@ -128,11 +128,12 @@ Image mds_figure(const Eigen::MatrixXd& X, const std::vector<std::string>& ids, 
 Image rt_histogram_figure(const std::vector<double>& rts) {
   const int left = 60, top = 50, pw = 600, ph = 260;
   Image im = make_image(left + pw + 30, top + ph + 60, kWhite);
-  draw_text(im, left, 10, "Response times of counted trials (second click)", kBlack, 2);
-  const double bin = 0.25;
+  draw_text(im, left, 10, "Response times of counted trials (second click, seconds)", kBlack, 2);
   double mx = 1.0;
   for (double r : rts) mx = std::max(mx, r);
-  const int nb = std::max(1, static_cast<int>(std::ceil(mx / bin)));
+  // About 40 bins over [0, max], at least 50 ms wide.
+  const double bin = std::max(0.05, mx / 40);
+  const int nb = std::max(1, static_cast<int>(std::ceil(mx / bin)) + 1);
   std::vector<int> h(nb, 0);
   for (double r : rts) ++h[std::clamp(static_cast<int>(r / bin), 0, nb - 1)];
   const int hm = std::max(1, *std::max_element(h.begin(), h.end()));
@@ -149,7 +150,7 @@ Image rt_histogram_figure(const std::vector<double>& rts) {
     draw_line(im, x, top + ph, x, top + ph + 5, kBlack);
     centred_text(im, x, top + ph + 8, std::to_string(s) + " s", kBlack);
   }
-  draw_text(im, left - 50, top - 4, std::to_string(hm), kBlack);
+  draw_text(im, left - 6 - text_width(std::to_string(hm)), top - 4, std::to_string(hm), kBlack);
   draw_text(im, left - 20, top + ph - 4, "0", kBlack);
   draw_text(im, left + pw / 2 - 60, top + ph + 28, "n = " + std::to_string(rts.size()) + " trials", kBlack);
   return im;

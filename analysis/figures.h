@@ -27,7 +27,7 @@ Image membership_figure(const Eigen::MatrixXd& membership, const std::vector<std
 Image mds_figure(const Eigen::MatrixXd& coords, const std::vector<std::string>& ids,
                  const std::vector<int>& clusters, const std::vector<std::string>& labels);
 
-// Histogram of response times (seconds), 0.25 s bins up to the largest.
+// Histogram of response times (seconds), about 40 bins from 0 to the largest.
 Image rt_histogram_figure(const std::vector<double>& rts_s);
 
 }  // namespace plm::analysis

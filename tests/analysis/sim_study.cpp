@@ -117,7 +117,7 @@ std::string write_session(const std::string& path, const schema::SessionInfo& in
     a.chosen_2 = id(c.chosen_b);
     a.onset_s = clock;
     a.first_click_s = 1.0 + 0.01 * (t % 7);
-    a.second_click_s = 2.0 + 0.02 * (t % 11);
+    a.second_click_s = 2.0 + 0.25 * (t % 13);
     a.frames_dropped = static_cast<int>(t % 3 == 0);
     clock += 4.0;
     auto st = db->append_attempt(a);
