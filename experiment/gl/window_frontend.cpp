@@ -1,0 +1,616 @@
+#include "experiment/gl/window_frontend.h"
+
+#include <epoxy/gl.h>
+// GLFW after epoxy: epoxy provides the GL declarations.
+#include <GLFW/glfw3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <tuple>
+
+#include "experiment/gl/screen_painter.h"
+#include "stimuli/png.h"
+
+namespace plm::experiment {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string g_glfw_error;  // last GLFW error message (GLFW reports through a callback)
+
+void on_glfw_error(int code, const char* message) {
+  g_glfw_error = "GLFW error " + std::to_string(code) + ": " + (message ? message : "");
+}
+
+// glfwInit / glfwTerminate for one front-end call.
+struct GlfwLibrary {
+  bool ok = false;
+  GlfwLibrary() {
+    glfwSetErrorCallback(on_glfw_error);
+    ok = glfwInit() == GLFW_TRUE;
+  }
+  ~GlfwLibrary() {
+    if (ok) glfwTerminate();
+  }
+};
+
+InputError display_error(const std::string& what) {
+  return InputError{"display", "", what + (g_glfw_error.empty() ? "" : " (" + g_glfw_error + ")")};
+}
+
+// Opens the window with an OpenGL 3.3 core context; fullscreen on monitor
+// `options.monitor` at its current video mode, or windowed.
+Result<GLFWwindow*> open_window(const WindowOptions& options, const char* title, double* nominal_hz) {
+  glfwDefaultWindowHints();
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_SAMPLES, 0);  // no MSAA: fill rate matters on software renderers
+  glfwWindowHint(GLFW_DOUBLEBUFFER, GLFW_TRUE);
+  GLFWmonitor* monitor = nullptr;
+  int w = options.width, h = options.height;
+  if (options.fullscreen) {
+    int count = 0;
+    GLFWmonitor** monitors = glfwGetMonitors(&count);
+    if (options.monitor < 0 || options.monitor >= count)
+      return InputError{"--monitor", "", "monitor " + std::to_string(options.monitor) + " does not exist (" +
+                                             std::to_string(count) + " connected)"};
+    monitor = monitors[options.monitor];
+  }
+  const GLFWvidmode* mode = glfwGetVideoMode(monitor ? monitor : glfwGetPrimaryMonitor());
+  *nominal_hz = mode && mode->refreshRate > 0 ? mode->refreshRate : 60.0;
+  if (monitor && mode) {
+    glfwWindowHint(GLFW_RED_BITS, mode->redBits);
+    glfwWindowHint(GLFW_GREEN_BITS, mode->greenBits);
+    glfwWindowHint(GLFW_BLUE_BITS, mode->blueBits);
+    glfwWindowHint(GLFW_REFRESH_RATE, mode->refreshRate);
+    w = mode->width, h = mode->height;
+  }
+  if (w <= 0 || h <= 0) return InputError{"--size", "", "window size must be positive"};
+  GLFWwindow* win = glfwCreateWindow(w, h, title, monitor, nullptr);
+  if (!win) return display_error("cannot create an OpenGL 3.3 core window");
+  return win;
+}
+
+// Framebuffer pixels, bottom row first (glReadPixels) -> PNG written on a
+// worker thread, so a screenshot does not stall the frame loop.
+class ScreenshotWriter {
+ public:
+  void capture(const std::string& dir, const std::string& name, int w, int h) {
+    std::vector<unsigned char> px(size_t(w) * size_t(h) * 3);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadBuffer(GL_BACK);
+    glReadPixels(0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, px.data());
+    const std::string path = (std::filesystem::path(dir) / name).string();
+    workers_.emplace_back([px = std::move(px), path, w, h]() {
+      // PNG rows run top to bottom.
+      std::vector<unsigned char> rows(px.size());
+      const size_t stride = size_t(w) * 3;
+      for (int y = 0; y < h; ++y) std::copy_n(&px[size_t(h - 1 - y) * stride], stride, &rows[size_t(y) * stride]);
+      if (auto s = write_png_rgb(path, w, h, rows); !s) std::fprintf(stderr, "%s\n", s.error().to_string().c_str());
+    });
+  }
+  ~ScreenshotWriter() {
+    for (auto& t : workers_) t.join();
+  }
+
+ private:
+  std::vector<std::thread> workers_;
+};
+
+// Median and stability of the swap intervals measured at start.
+struct RefreshMeasure {
+  double period_s = 1.0 / 60;
+  bool stable = true;
+  bool vsync_effective = true;
+};
+
+RefreshMeasure measure_refresh(GLFWwindow* win, ScreenPainter& painter, int fb_w, int fb_h, double nominal_hz) {
+  // ~30 intervals after a few warm-up swaps (the first ones include driver setup).
+  std::vector<double> t;
+  for (int i = 0; i < 36; ++i) {
+    painter.clear(fb_w, fb_h);
+    glfwSwapBuffers(win);
+    t.push_back(std::chrono::duration<double>(Clock::now().time_since_epoch()).count());
+  }
+  std::vector<double> d;
+  for (size_t i = 6; i < t.size(); ++i) d.push_back(t[i] - t[i - 1]);
+  std::vector<double> sorted = d;
+  std::sort(sorted.begin(), sorted.end());
+  RefreshMeasure m;
+  const double median = sorted[sorted.size() / 2];
+  // Clearly faster than the display's nominal rate: swaps do not wait for the
+  // refresh (vsync ignored, e.g. a virtual X server); pace at the nominal rate.
+  if (median < 0.8 / nominal_hz) {
+    m.vsync_effective = false;
+    m.period_s = 1.0 / nominal_hz;
+    return m;
+  }
+  m.period_s = median;
+  // Unstable: more than a tenth of the intervals off the median by over 10 %.
+  const auto off = std::count_if(d.begin(), d.end(), [&](double x) { return std::abs(x - median) > 0.1 * median; });
+  m.stable = off * 10 <= long(d.size());
+  return m;
+}
+
+// Sleeps until the next tick of a software frame clock (when vsync is not in effect).
+class FramePacer {
+ public:
+  explicit FramePacer(double period_s) : period_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s))) {}
+  void wait() {
+    const auto now = Clock::now();
+    if (next_ == Clock::time_point{} || now - next_ > 4 * period_) next_ = now;
+    std::this_thread::sleep_until(next_);
+    next_ += period_;
+  }
+
+ private:
+  Clock::duration period_;
+  Clock::time_point next_{};
+};
+
+// Everything the main (input) thread and the render thread share.
+struct Session {
+  const StimulusSet& set;
+  const StudyConfig& config;
+  TrialScheduler& scheduler;
+  SimulatedObserver* observer;
+  const WindowOptions& options;
+  GLFWwindow* window = nullptr;
+  Clock::time_point origin;
+  std::mutex mutex;  // guards scheduler
+  std::atomic<bool> render_done{false}, exit_requested{false}, started{false};
+  std::atomic<int> fb_w{0}, fb_h{0};
+  std::optional<InputError> render_error;  // written by the render thread before render_done
+  double nominal_hz = 60;
+
+  Session(const StimulusSet& s, const StudyConfig& c, TrialScheduler& t, SimulatedObserver* o,
+          const WindowOptions& w)
+      : set(s), config(c), scheduler(t), observer(o), options(w) {}
+  // Session clock: monotonic seconds since the session's origin.
+  double now() const { return std::chrono::duration<double>(Clock::now() - origin).count(); }
+};
+
+using AttemptKey = std::tuple<bool, int, int>;  // practice, trial, attempt
+AttemptKey key_of(const ScreenState& s) { return {s.practice, s.trial, s.attempt}; }
+
+// One click at window coordinates (x, y) taken at time t: the single input
+// path for the mouse and for simulated observers.
+void handle_click(Session& S, double x, double y, double t, InputMethod method) {
+  int w = 0, h = 0;
+  glfwGetWindowSize(S.window, &w, &h);
+  std::lock_guard<std::mutex> lock(S.mutex);
+  if (!S.started) return;
+  if (S.scheduler.finished()) {
+    S.exit_requested = true;
+    return;
+  }
+  switch (S.scheduler.screen().kind) {
+    case ScreenKind::instructions: S.scheduler.proceed(t); break;
+    case ScreenKind::trial: {
+      const int p = quadrant_at(x, y, w, h);
+      if (p >= 0) S.scheduler.select(p, t, method);
+      break;
+    }
+    case ScreenKind::paused: S.scheduler.resume(t); break;
+    case ScreenKind::end: S.exit_requested = true; break;
+    case ScreenKind::fixation: break;
+  }
+}
+
+void handle_key(Session& S, int key, double t) {
+  std::lock_guard<std::mutex> lock(S.mutex);
+  if (!S.started) return;
+  if (S.scheduler.finished()) {
+    S.exit_requested = true;
+    return;
+  }
+  const ScreenKind kind = S.scheduler.screen().kind;
+  if (kind == ScreenKind::paused) {
+    if (key == GLFW_KEY_C) S.scheduler.resume(t);
+    if (key == GLFW_KEY_Q) S.scheduler.abort(t, "quit");
+    return;
+  }
+  if (key == GLFW_KEY_ESCAPE) return S.scheduler.pause(t);
+  if (kind == ScreenKind::instructions) return S.scheduler.proceed(t);
+  if (kind != ScreenKind::trial) return;
+  int position = -1;
+  if (key >= GLFW_KEY_1 && key <= GLFW_KEY_4) position = key - GLFW_KEY_1;
+  if (key >= GLFW_KEY_KP_1 && key <= GLFW_KEY_KP_4) position = key - GLFW_KEY_KP_1;
+  if (position >= 0) S.scheduler.select(position, t, InputMethod::keyboard);
+}
+
+// GLFW callbacks: each takes its timestamp first, as the event arrives.
+Session* session_of(GLFWwindow* w) { return static_cast<Session*>(glfwGetWindowUserPointer(w)); }
+
+void on_mouse_button(GLFWwindow* w, int button, int action, int) {
+  Session& S = *session_of(w);
+  const double t = S.now();
+  if (button != GLFW_MOUSE_BUTTON_LEFT || action != GLFW_PRESS) return;
+  double x = 0, y = 0;
+  glfwGetCursorPos(w, &x, &y);
+  if (S.options.on_click_logged) S.options.on_click_logged(t);
+  handle_click(S, x, y, t, InputMethod::mouse);
+}
+
+void on_key(GLFWwindow* w, int key, int, int action, int) {
+  Session& S = *session_of(w);
+  const double t = S.now();
+  if (action == GLFW_PRESS) handle_key(S, key, t);
+}
+
+void on_close(GLFWwindow* w) {
+  Session& S = *session_of(w);
+  const double t = S.now();
+  std::lock_guard<std::mutex> lock(S.mutex);
+  if (S.started && !S.scheduler.finished()) S.scheduler.abort(t, "window_closed");
+  S.exit_requested = true;
+}
+
+void on_focus(GLFWwindow* w, int focused) {
+  Session& S = *session_of(w);
+  const double t = S.now();
+  std::lock_guard<std::mutex> lock(S.mutex);
+  if (S.started && !S.scheduler.finished()) S.scheduler.focus_changed(focused == GLFW_TRUE, t);
+}
+
+void on_framebuffer_size(GLFWwindow* w, int width, int height) {
+  Session& S = *session_of(w);
+  S.fb_w = width, S.fb_h = height;
+}
+
+// The render thread: owns the GL context, draws each frame for its predicted
+// display time, swaps, and reports the swap to the scheduler at once.
+void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on_display_ready) {
+  glfwMakeContextCurrent(S.window);
+  glfwSwapInterval(1);
+  {
+    ScreenPainter painter;
+    if (auto init = painter.init(S.config); !init) {
+      S.render_error = init.error();
+    } else {
+      DisplayInfo info;
+      info.gl_vendor = reinterpret_cast<const char*>(glGetString(GL_VENDOR));
+      info.gl_renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+      info.width = S.fb_w, info.height = S.fb_h;
+      const RefreshMeasure rm = measure_refresh(S.window, painter, S.fb_w, S.fb_h, S.nominal_hz);
+      info.refresh_hz = 1.0 / rm.period_s;
+      info.vsync_effective = rm.vsync_effective;
+      if (!rm.vsync_effective)
+        std::fprintf(stderr, "warning: buffer swaps do not wait for the display refresh (vsync not in effect); "
+                             "pacing frames at %.1f Hz in software\n", info.refresh_hz);
+      else if (!rm.stable)
+        std::fprintf(stderr, "warning: the display refresh interval is unstable (median %.2f ms)\n",
+                     rm.period_s * 1000);
+      if (on_display_ready) on_display_ready(info);
+      const double period = rm.period_s;
+      FramePacer pacer(period);
+      ScreenshotWriter shots;
+      bool shot_instr = false, shot_fix = false, shot_trial = false;
+      {
+        std::lock_guard<std::mutex> lock(S.mutex);
+        S.scheduler.start(S.now());
+        S.started = true;
+      }
+      glfwPostEmptyEvent();
+      double last_swap = S.now();
+      AttemptKey anim_key{};
+      bool anim_valid = false;
+      double anim_origin = 0;
+      ScreenKind last_kind = ScreenKind::end;
+      bool last_onset = false;
+      double finished_at = -1;
+      GridFrame grid;
+      ScreenState s;
+      while (!S.exit_requested) {
+        bool finished = false;
+        {
+          std::lock_guard<std::mutex> lock(S.mutex);
+          S.scheduler.update(S.now());
+          finished = S.scheduler.finished();
+          s = S.scheduler.screen();
+          if (finished && S.scheduler.final_status() != schema::SessionStatus::completed) break;
+        }
+        if (finished) {
+          // The end screen stays until a key or click, or a few seconds.
+          const double now = S.now();
+          if (finished_at < 0) finished_at = now;
+          if (now - finished_at > (S.observer ? 1.0 : 10.0)) break;
+          s.kind = ScreenKind::end;
+          s.text = S.config.texts.end;
+        }
+        const int w = S.fb_w, h = S.fb_h;
+        // The frame becomes visible at the next refresh after the last swap.
+        const double t_display = last_swap + period;
+        if (s.kind == ScreenKind::trial) {
+          if (!anim_valid || key_of(s) != anim_key) anim_key = key_of(s), anim_valid = true, anim_origin = t_display;
+          if (!grid_for_trial(s, S.set, t_display - anim_origin, grid)) {
+            S.render_error = InputError{"stimuli", "", "a planned walker is not in the stimulus set"};
+            std::lock_guard<std::mutex> lock(S.mutex);
+            S.scheduler.abort(S.now(), "missing_walker");
+            break;
+          }
+          grid.banner = s.practice ? "Practice" : "";
+          painter.draw_grid(grid, w, h);
+        } else {
+          painter.draw_text_screen(s.text, s.kind == ScreenKind::fixation, w, h);
+        }
+        if (!S.options.screenshot_dir.empty()) {
+          bool* done = s.kind == ScreenKind::trial ? &shot_trial
+                       : s.kind == ScreenKind::fixation ? &shot_fix
+                       : s.kind == ScreenKind::instructions ? &shot_instr : nullptr;
+          if (done && !*done) {
+            *done = true;
+            shots.capture(S.options.screenshot_dir, std::string(to_string(s.kind)) + ".png", w, h);
+          }
+        }
+        if (!rm.vsync_effective) pacer.wait();
+        glfwSwapBuffers(S.window);
+        const double t = S.now();
+        {
+          std::lock_guard<std::mutex> lock(S.mutex);
+          S.scheduler.frame_presented(t, period);
+        }
+        last_swap = t;
+        // Wake the input thread when the screen changed (a simulated observer
+        // schedules its clicks from the trial's onset).
+        const bool onset = s.onset_s.has_value();
+        if (s.kind != last_kind || onset != last_onset) glfwPostEmptyEvent();
+        last_kind = s.kind, last_onset = onset;
+      }
+      glFinish();
+    }
+  }  // painter's GL objects go while the context is current
+  glfwMakeContextCurrent(nullptr);
+  S.render_done = true;
+  glfwPostEmptyEvent();
+}
+
+// Synthetic clicks of a simulated observer, due at session times.
+struct SyntheticClick {
+  double due_s;
+  int position;  // 0..3; -1 = window centre (instruction / end screens)
+  AttemptKey key;
+  ScreenKind kind;
+};
+
+}  // namespace
+
+Result<int> run_windowed_session(const WindowOptions& options, const StimulusSet& set, const StudyConfig& config,
+                                 TrialScheduler& scheduler, SimulatedObserver* observer,
+                                 const std::function<void(const DisplayInfo&)>& on_display_ready,
+                                 const std::atomic<bool>& stop_requested) {
+  GlfwLibrary glfw;
+  if (!glfw.ok) return display_error("cannot initialise GLFW (is a display available?)");
+  Session S(set, config, scheduler, observer, options);
+  auto win = open_window(options, "plm-experiment", &S.nominal_hz);
+  if (!win) return win.error();
+  S.window = *win;
+  glfwSetWindowUserPointer(S.window, &S);
+  glfwSetMouseButtonCallback(S.window, on_mouse_button);
+  glfwSetKeyCallback(S.window, on_key);
+  glfwSetWindowCloseCallback(S.window, on_close);
+  glfwSetWindowFocusCallback(S.window, on_focus);
+  glfwSetFramebufferSizeCallback(S.window, on_framebuffer_size);
+  int fw = 0, fh = 0;
+  glfwGetFramebufferSize(S.window, &fw, &fh);
+  S.fb_w = fw, S.fb_h = fh;
+  S.origin = options.clock_origin ? *options.clock_origin : Clock::now();
+
+  std::thread renderer(render_thread, std::ref(S), std::cref(on_display_ready));
+  std::vector<SyntheticClick> pending;
+  std::optional<AttemptKey> answered_key;
+  ScreenKind planned_kind = ScreenKind::end;
+  double planned_entered = -1;
+  bool signalled = false;
+  while (!S.render_done) {
+    double timeout = 0.25;
+    if (observer && S.started) {
+      ScreenState s;
+      {
+        std::lock_guard<std::mutex> lock(S.mutex);
+        s = S.scheduler.screen();
+        if (S.scheduler.finished()) s.kind = ScreenKind::end;
+      }
+      // Plan the observer's clicks once per screen (per attempt on trials).
+      if (s.kind == ScreenKind::trial && s.onset_s && answered_key != key_of(s)) {
+        answered_key = key_of(s);
+        const ObserverResponse r = observer->respond(s.walkers, config.time_limit_s);
+        if (!r.timeout) {
+          pending.push_back({*s.onset_s + r.first_click_s, r.first, key_of(s), ScreenKind::trial});
+          pending.push_back({*s.onset_s + r.second_click_s, r.second, key_of(s), ScreenKind::trial});
+        }
+      } else if ((s.kind == ScreenKind::instructions || s.kind == ScreenKind::end) &&
+                 (planned_kind != s.kind || planned_entered != s.entered_s)) {
+        // Reading the instructions / end text takes the observer half a second.
+        planned_kind = s.kind, planned_entered = s.entered_s;
+        const double from = s.kind == ScreenKind::end ? S.now() : s.entered_s;
+        pending.push_back({from + 0.5, -1, key_of(s), s.kind});
+      }
+      for (const auto& c : pending) timeout = std::min(timeout, c.due_s - S.now());
+    }
+    glfwWaitEventsTimeout(std::max(0.0, timeout));
+    if (stop_requested && !signalled) {
+      signalled = true;
+      const double t = S.now();
+      std::lock_guard<std::mutex> lock(S.mutex);
+      if (S.started && !S.scheduler.finished()) S.scheduler.abort(t, "signal");
+      S.exit_requested = true;
+    }
+    // Fire the synthetic clicks that are due, through the mouse's path.
+    for (size_t i = 0; i < pending.size();) {
+      if (pending[i].due_s > S.now()) {
+        ++i;
+        continue;
+      }
+      const SyntheticClick c = pending[i];
+      pending.erase(pending.begin() + long(i));
+      ScreenState s;
+      {
+        std::lock_guard<std::mutex> lock(S.mutex);
+        s = S.scheduler.screen();
+        if (S.scheduler.finished()) s.kind = ScreenKind::end;
+      }
+      // A click planned for an attempt that already ended (time limit) is dropped.
+      if (s.kind != c.kind || (c.kind == ScreenKind::trial && key_of(s) != c.key)) continue;
+      int w = 0, h = 0;
+      glfwGetWindowSize(S.window, &w, &h);
+      const auto xy = c.position >= 0 ? quadrant_centre(c.position, w, h) : std::array<double, 2>{w / 2.0, h / 2.0};
+      const double t = S.now();
+      if (options.on_click_logged) options.on_click_logged(t);
+      handle_click(S, xy[0], xy[1], t, InputMethod::simulated);
+    }
+  }
+  renderer.join();
+  glfwDestroyWindow(S.window);
+  if (S.render_error) return *S.render_error;
+  return 0;
+}
+
+namespace {
+
+// A window and painter for the preview and the benchmark (single thread).
+struct SimpleWindow {
+  GLFWwindow* window = nullptr;
+  int fb_w = 0, fb_h = 0;
+  double nominal_hz = 60;
+  ~SimpleWindow() {
+    if (window) glfwDestroyWindow(window);
+  }
+};
+
+Status open_simple(const WindowOptions& options, const char* title, SimpleWindow& sw) {
+  auto win = open_window(options, title, &sw.nominal_hz);
+  if (!win) return win.error();
+  sw.window = *win;
+  glfwMakeContextCurrent(sw.window);
+  glfwGetFramebufferSize(sw.window, &sw.fb_w, &sw.fb_h);
+  return Ok{};
+}
+
+void on_preview_key(GLFWwindow* w, int key, int, int action, int) {
+  if (action != GLFW_PRESS) return;
+  int* page_step = static_cast<int*>(glfwGetWindowUserPointer(w));
+  if (key == GLFW_KEY_ESCAPE || key == GLFW_KEY_Q) glfwSetWindowShouldClose(w, GLFW_TRUE);
+  if (key == GLFW_KEY_SPACE || key == GLFW_KEY_RIGHT || key == GLFW_KEY_PAGE_DOWN) *page_step += 1;
+  if (key == GLFW_KEY_LEFT || key == GLFW_KEY_PAGE_UP) *page_step -= 1;
+}
+
+}  // namespace
+
+Status run_preview(const WindowOptions& options, const StimulusSet& set, const StudyConfig& config,
+                   const std::vector<std::string>& ids_in, int max_frames) {
+  std::vector<const Walker*> walkers;
+  std::vector<std::string> ids = ids_in;
+  if (ids.empty())
+    for (size_t i = 0; i < std::min<size_t>(4, set.walkers.size()); ++i) ids.push_back(set.walkers[i].id);
+  for (const auto& id : ids) {
+    const Walker* w = set.find(id);
+    if (!w) return InputError{set.name, "walker " + id, "no such walker in the set"};
+    walkers.push_back(w);
+  }
+  if (walkers.empty()) return InputError{set.name, "", "the set has no walkers"};
+  GlfwLibrary glfw;
+  if (!glfw.ok) return display_error("cannot initialise GLFW (is a display available?)");
+  SimpleWindow sw;
+  if (auto s = open_simple(options, "plm-experiment preview", sw); !s) return s;
+  int page_step = 0;
+  glfwSetWindowUserPointer(sw.window, &page_step);
+  glfwSetKeyCallback(sw.window, on_preview_key);
+  glfwSwapInterval(1);
+  Status result = Ok{};
+  {
+    ScreenPainter painter;
+    if (auto s = painter.init(config); !s) {
+      result = s;
+    } else {
+      const int pages = int((walkers.size() + 3) / 4);
+      ScreenshotWriter shots;
+      const auto start = Clock::now();
+      auto last = start;
+      for (int frame = 0; max_frames == 0 || frame < max_frames; ++frame) {
+        glfwPollEvents();
+        if (glfwWindowShouldClose(sw.window)) break;
+        glfwGetFramebufferSize(sw.window, &sw.fb_w, &sw.fb_h);
+        const int page = ((page_step % pages) + pages) % pages;
+        const double t = std::chrono::duration<double>(Clock::now() - start).count();
+        GridFrame grid;
+        for (size_t p = 0; p < 4; ++p) {
+          const size_t k = size_t(page) * 4 + p;
+          if (k >= walkers.size()) continue;
+          grid.walkers[p] = walkers[k];
+          grid.loop_time_s[p] = t;
+          grid.labels[p] = walkers[k]->id + (walkers[k]->label.empty() ? "" : "  (" + walkers[k]->label + ")");
+        }
+        if (pages > 1) grid.banner = "page " + std::to_string(page + 1) + " of " + std::to_string(pages);
+        painter.draw_grid(grid, sw.fb_w, sw.fb_h);
+        if (frame == 0 && !options.screenshot_dir.empty()) shots.capture(options.screenshot_dir, "preview.png", sw.fb_w, sw.fb_h);
+        glfwSwapBuffers(sw.window);
+        // Without vsync (virtual displays) do not spin: hold the nominal rate.
+        const auto period = std::chrono::duration<double>(1.0 / sw.nominal_hz);
+        const auto now = Clock::now();
+        if (now - last < period) std::this_thread::sleep_for(period - (now - last));
+        last = Clock::now();
+      }
+    }
+  }
+  glfwMakeContextCurrent(nullptr);
+  return result;
+}
+
+Status run_frame_benchmark(const WindowOptions& options, const StimulusSet& set, const StudyConfig& config,
+                           int frames) {
+  if (frames <= 0) return InputError{"--benchmark-frames", "", "must be a positive number of frames"};
+  if (set.walkers.empty()) return InputError{set.name, "", "the set has no walkers"};
+  GlfwLibrary glfw;
+  if (!glfw.ok) return display_error("cannot initialise GLFW (is a display available?)");
+  SimpleWindow sw;
+  if (auto s = open_simple(options, "plm-experiment benchmark", sw); !s) return s;
+  glfwSwapInterval(0);  // measure the renderer, not the display
+  Status result = Ok{};
+  {
+    ScreenPainter painter;
+    if (auto s = painter.init(config); !s) {
+      result = s;
+    } else {
+      GridFrame grid;
+      for (size_t p = 0; p < 4; ++p) {
+        grid.walkers[p] = &set.walkers[p % set.walkers.size()];
+        grid.selected[p] = p == 1;  // one selection frame, as during a trial
+      }
+      const int warmup = 10;
+      std::vector<double> ms;
+      ms.reserve(size_t(frames));
+      auto last = Clock::now();
+      for (int f = -warmup; f < frames; ++f) {
+        glfwPollEvents();
+        for (size_t p = 0; p < 4; ++p) grid.loop_time_s[p] = f / 60.0 + 0.25 * double(p);
+        painter.draw_grid(grid, sw.fb_w, sw.fb_h);
+        glfwSwapBuffers(sw.window);
+        // Wait for the frame to be finished so each interval holds all its work.
+        glFinish();
+        const auto now = Clock::now();
+        if (f >= 0) ms.push_back(std::chrono::duration<double, std::milli>(now - last).count());
+        last = now;
+      }
+      std::sort(ms.begin(), ms.end());
+      auto pct = [&](double q) { return ms[std::min(ms.size() - 1, size_t(q * double(ms.size())))]; };
+      std::printf("frames %d at %dx%d (%s)\n", frames, sw.fb_w, sw.fb_h,
+                  reinterpret_cast<const char*>(glGetString(GL_RENDERER)));
+      std::printf("frame time ms: p50 %.2f  p90 %.2f  p99 %.2f  max %.2f\n", pct(0.50), pct(0.90), pct(0.99),
+                  ms.back());
+      std::fflush(stdout);
+    }
+  }
+  glfwMakeContextCurrent(nullptr);
+  return result;
+}
+
+}  // namespace plm::experiment

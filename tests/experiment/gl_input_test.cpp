@@ -1,0 +1,154 @@
+// Real X input into the real window: mouse clicks and keys are injected with
+// the XTest extension (libXtst, loaded at run time) and go through GLFW like a
+// person's. Checks that clicks are timestamped as they arrive, not once per
+// frame (the error from injection to the logged time stays far below a frame),
+// and that Esc opens the pause overlay and Q quits as aborted.
+#include "experiment/gl/window_frontend.h"
+
+#include <dlfcn.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include "experiment/session_log.h"
+#include "experiment/trial_plan.h"
+#include "stimuli/procedural_walker.h"
+
+using namespace plm::experiment;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// The few Xlib / XTest entry points used, resolved with dlsym so the test
+// needs no X development headers.
+struct XTest {
+  void* x11 = nullptr;
+  void* xtst = nullptr;
+  void* display = nullptr;
+  void* (*open_display)(const char*) = nullptr;
+  int (*close_display)(void*) = nullptr;
+  int (*flush)(void*) = nullptr;
+  unsigned char (*keysym_to_keycode)(void*, unsigned long) = nullptr;
+  int (*fake_button)(void*, unsigned, int, unsigned long) = nullptr;
+  int (*fake_key)(void*, unsigned, int, unsigned long) = nullptr;
+  int (*fake_motion)(void*, int, int, int, unsigned long) = nullptr;
+
+  bool load() {
+    x11 = dlopen("libX11.so.6", RTLD_NOW);
+    xtst = dlopen("libXtst.so.6", RTLD_NOW);
+    if (!x11 || !xtst) return false;
+    open_display = reinterpret_cast<decltype(open_display)>(dlsym(x11, "XOpenDisplay"));
+    close_display = reinterpret_cast<decltype(close_display)>(dlsym(x11, "XCloseDisplay"));
+    flush = reinterpret_cast<decltype(flush)>(dlsym(x11, "XFlush"));
+    keysym_to_keycode = reinterpret_cast<decltype(keysym_to_keycode)>(dlsym(x11, "XKeysymToKeycode"));
+    fake_button = reinterpret_cast<decltype(fake_button)>(dlsym(xtst, "XTestFakeButtonEvent"));
+    fake_key = reinterpret_cast<decltype(fake_key)>(dlsym(xtst, "XTestFakeKeyEvent"));
+    fake_motion = reinterpret_cast<decltype(fake_motion)>(dlsym(xtst, "XTestFakeMotionEvent"));
+    if (!open_display || !flush || !fake_button || !fake_key || !fake_motion || !keysym_to_keycode) return false;
+    display = open_display(nullptr);
+    return display != nullptr;
+  }
+  void key(unsigned long keysym) {
+    const unsigned code = keysym_to_keycode(display, keysym);
+    fake_key(display, code, 1, 0);
+    fake_key(display, code, 0, 0);
+    flush(display);
+  }
+  ~XTest() {
+    if (display) close_display(display);
+  }
+};
+
+double seconds_since(Clock::time_point origin) {
+  return std::chrono::duration<double>(Clock::now() - origin).count();
+}
+
+}  // namespace
+
+TEST(GlInput, XTestClicksAreTimestampedOnArrivalAndEscThenQQuits) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no DISPLAY: run the gui tests under xvfb-run";
+  XTest x;
+  if (!x.load()) GTEST_SKIP() << "libX11/libXtst or the XTEST extension not available";
+
+  StudyConfig config;
+  config.trials = 3;
+  config.time_limit_s = 30;  // the clicks below never end a trial
+  config.fixation_s = 0.3;
+  const plm::StimulusSet set = *plm::builtin_stimulus_set("default21");
+  MemoryLog log;
+  TrialScheduler scheduler(config, *make_study_plan(config, set.ids(), 2), log);
+
+  // Fullscreen on monitor 0: the window covers the screen, so the pointer is on it.
+  WindowOptions wo;
+  wo.fullscreen = true;
+  const Clock::time_point origin = Clock::now();
+  wo.clock_origin = origin;
+  std::mutex m;
+  std::vector<double> logged;
+  wo.on_click_logged = [&](double t) {
+    std::lock_guard<std::mutex> lock(m);
+    logged.push_back(t);
+  };
+  std::atomic<bool> ready{false}, stop{false};
+  std::vector<double> injected;
+  DisplayInfo info;
+  std::thread injector([&] {
+    while (!ready) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    // Top-left quadrant; the first click leaves the instructions, the rest
+    // select and deselect the same walker, at random moments between frames.
+    x.fake_motion(x.display, -1, info.width / 4, info.height / 4, 0);
+    x.flush(x.display);
+    std::mt19937 rng(1);
+    std::uniform_int_distribution<int> gap_ms(23, 61);
+    for (int i = 0; i < 40; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(gap_ms(rng)));
+      injected.push_back(seconds_since(origin));
+      x.fake_button(x.display, 1, 1, 0);
+      x.flush(x.display);
+      std::this_thread::sleep_for(std::chrono::milliseconds(8));
+      x.fake_button(x.display, 1, 0, 0);
+      x.flush(x.display);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    x.key(0xff1b);  // XK_Escape: pause overlay
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    x.key(0x71);  // XK_q: quit
+    std::this_thread::sleep_for(std::chrono::seconds(5));
+    stop = true;  // fallback, should the keys not arrive
+  });
+  auto rc = run_windowed_session(wo, set, config, scheduler, nullptr,
+                                 [&](const DisplayInfo& d) { info = d, ready = true; }, stop);
+  stop = true;
+  injector.join();
+  ASSERT_TRUE(rc.ok()) << rc.error().to_string();
+
+  // Quit from the pause overlay (not the fallback signal) ended the session.
+  EXPECT_EQ(scheduler.final_status(), plm::schema::SessionStatus::aborted);
+  ASSERT_FALSE(log.attempts.empty());
+  EXPECT_EQ(log.attempts.back().outcome, plm::schema::Outcome::aborted);
+  bool quit_logged = false;
+  for (const auto& e : log.events) quit_logged |= e.detail.find("quit") != std::string::npos;
+  EXPECT_TRUE(quit_logged);
+
+  // Each injected click was logged once, shortly after its injection.
+  ASSERT_EQ(logged.size(), injected.size());
+  std::vector<double> err_ms;
+  for (size_t i = 0; i < logged.size(); ++i) err_ms.push_back((logged[i] - injected[i]) * 1000);
+  std::vector<double> sorted = err_ms;
+  std::sort(sorted.begin(), sorted.end());
+  const double p50 = sorted[sorted.size() / 2], p90 = sorted[sorted.size() * 9 / 10], mx = sorted.back();
+  std::printf("input timestamp error (XTest injection -> logged), %zu clicks at %.1f Hz: "
+              "p50 %.3f ms  p90 %.3f ms  max %.3f ms\n",
+              sorted.size(), info.refresh_hz, p50, p90, mx);
+  EXPECT_GE(sorted.front(), 0.0);
+  // Timestamping once per frame would give a median near half a frame
+  // (8 ms at 60 Hz); arrival timestamps are well under that.
+  EXPECT_LT(p50, 0.25 * 1000 / info.refresh_hz);
+}
