@@ -23,7 +23,11 @@ Image heatmap_figure(const Eigen::MatrixXd& D, const std::vector<std::string>& i
                      const std::vector<int>& order, int after_rank) {
   const int n = static_cast<int>(order.size());
   const int cell = std::clamp(640 / std::max(1, n), 8, 40);
-  const int left = 60, top = 60, bar = 24;
+  // Labels at double size when the cells leave room for them.
+  const int ls = cell >= 20 ? 2 : 1;
+  int label_w = 0;
+  for (const auto& id : ids) label_w = std::max(label_w, text_width(id, ls));
+  const int left = label_w + 16, top = 40 + label_w + 10, bar = 24;
   const int W = left + n * cell + 40 + bar + 50, H = top + n * cell + 40;
   Image im = make_image(W, H, kWhite);
   draw_text(im, left, 10, "Perceptual difference D in first-component order (dark = similar)", kBlack, 2);
@@ -42,8 +46,8 @@ Image heatmap_figure(const Eigen::MatrixXd& D, const std::vector<std::string>& i
     }
   for (int r = 0; r < n; ++r) {
     const std::string& s = ids[order[r]];
-    draw_text(im, left - 6 - text_width(s), top + r * cell + cell / 2 - 4, s, kBlack);
-    draw_text_vertical(im, left + r * cell + cell / 2 - 4, top - 6, s, kBlack);
+    draw_text(im, left - 6 - text_width(s, ls), top + r * cell + cell / 2 - 4 * ls, s, kBlack, ls);
+    draw_text_vertical(im, left + r * cell + cell / 2 - 4 * ls, top - 6, s, kBlack, ls);
   }
   if (after_rank >= 0 && after_rank + 1 < n) {
     // The cluster threshold: between ranks after_rank and after_rank + 1, both axes.
@@ -54,8 +58,8 @@ Image heatmap_figure(const Eigen::MatrixXd& D, const std::vector<std::string>& i
   // Colour bar: 0 (similar) at the bottom, 1 (different) at the top.
   const int bx = left + n * cell + 30, bh = n * cell;
   for (int y = 0; y < bh; ++y) fill_rect(im, bx, top + y, bx + bar, top + y + 1, plm::colormap(1.0 - double(y) / (bh - 1)));
-  draw_text(im, bx + bar + 4, top, "1", kBlack);
-  draw_text(im, bx + bar + 4, top + bh - 8, "0", kBlack);
+  draw_text(im, bx + bar + 4, top, "1", kBlack, 2);
+  draw_text(im, bx + bar + 4, top + bh - 14, "0", kBlack, 2);
   draw_text(im, bx - 4, top + bh + 10, "D", kBlack, 2);
   return im;
 }
@@ -64,12 +68,13 @@ Image membership_figure(const Eigen::MatrixXd& M, const std::vector<std::string>
                         const std::vector<int>& order, int after_rank, const std::vector<std::string>& names) {
   const int n = static_cast<int>(order.size());
   const int left = 70, top = 50, pw = std::max(400, n * 36), ph = 300;
-  Image im = make_image(left + pw + 30, top + ph + 80, kWhite);
+  Image im = make_image(left + pw + 30, top + ph + 90, kWhite);
   draw_text(im, left, 10, "Cluster membership (fuzzy, m = 2) along the first principal component", kBlack, 2);
   for (int g = 0; g <= 4; ++g) {
     const int y = top + ph - g * ph / 4;
     draw_line(im, left, y, left + pw, y, kLight);
-    draw_text(im, left - 40, y - 4, std::to_string(g * 25) + "%", kBlack);
+    const std::string t = std::to_string(g * 25) + "%";
+    draw_text(im, left - 8 - text_width(t, 2), y - 7, t, kBlack, 2);
   }
   auto px = [&](int r) { return left + (r + 0.5) * pw / std::max(1, n); };
   auto py = [&](double u) { return top + ph - u * ph; };
@@ -85,13 +90,14 @@ Image membership_figure(const Eigen::MatrixXd& M, const std::vector<std::string>
     const std::string name = k < static_cast<int>(names.size()) ? names[k] : "cluster " + std::to_string(k + 1);
     // Legend entries side by side, each as wide as its text.
     const std::string entry = "\"" + name + "\" membership";
-    fill_rect(im, legend_x, top + ph + 52, legend_x + 14, top + ph + 62, kCluster[k]);
-    draw_text(im, legend_x + 20, top + ph + 50, entry, kBlack, 2);
+    fill_rect(im, legend_x, top + ph + 62, legend_x + 14, top + ph + 72, kCluster[k]);
+    draw_text(im, legend_x + 20, top + ph + 60, entry, kBlack, 2);
     legend_x += 20 + text_width(entry, 2) + 30;
   }
   draw_line(im, left, top + ph, left + pw, top + ph, kBlack);
   draw_line(im, left, top, left, top + ph, kBlack);
-  for (int r = 0; r < n; ++r) centred_text(im, static_cast<int>(px(r)), top + ph + 8 + (r % 2) * 12, ids[order[r]], kBlack);
+  for (int r = 0; r < n; ++r)
+    centred_text(im, static_cast<int>(px(r)), top + ph + 8 + (r % 2) * 16, ids[order[r]], kBlack, pw / std::max(1, n) >= 30 ? 2 : 1);
   return im;
 }
 

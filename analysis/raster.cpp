@@ -61,7 +61,8 @@ struct Quad {
 };
 
 std::vector<Quad> glyph_quads(const std::string& text) {
-  std::vector<char> buf(text.size() * 270 + 64);
+  // Up to 16 quads (64 bytes each) per glyph; a short buffer silently cuts the text.
+  std::vector<char> buf(text.size() * 16 * 64 + 64);
   const int n = stb_easy_font_print(0, 0, const_cast<char*>(text.c_str()), nullptr, buf.data(), static_cast<int>(buf.size()));
   std::vector<Quad> q;
   const float* v = reinterpret_cast<const float*>(buf.data());
