@@ -213,7 +213,8 @@ FitResult fit_weights(const PhaseGroupTable& P, const std::vector<double>& targe
     double c = 0.0;
     std::vector<int> phase(P.pairs, 0);
     double ta = 0, tn = 0;
-    int solves = 0;
+    int solves = 0, stale = 0;
+    double start_best = std::numeric_limits<double>::infinity();
     auto t0 = Clock::now();
     uint64_t h = align(P, rows, w, phase);
     ta += since(t0);
@@ -228,9 +229,14 @@ FitResult fit_weights(const PhaseGroupTable& P, const std::vector<double>& targe
       t0 = Clock::now();
       const uint64_t h2 = align(P, rows, w, phase);
       ta += since(t0);
-      best.offer(w, c, phase, sse_at(P, rows, phase, w, c, target));
+      const double sse = sse_at(P, rows, phase, w, c, target);
+      best.offer(w, c, phase, sse);
       if (h2 == h) break;
       h = h2;
+      // Near a fixed point the alignment can wander among equally good ones: stop a
+      // start after a few rounds without improving its own best.
+      if (sse < start_best * (1 - 1e-12)) start_best = sse, stale = 0;
+      else if (++stale >= o.patience) break;
     }
     std::lock_guard<std::mutex> lock(stats_mutex);
     stats.seconds_align += ta;

@@ -18,6 +18,7 @@ struct FitOptions {
   uint64_t seed = 1;        // recorded in the output; same seed, same fit
   int threads = 2;          // workers over starts
   int max_rounds = 100;     // exact: align → NNLS rounds per start
+  int patience = 5;         // exact: stop a start after this many rounds without improving it
   int gd_iterations = 300;  // gd: projected gradient steps per start
 };
 

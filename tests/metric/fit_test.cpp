@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <random>
 
 #include "metric/features.h"
@@ -113,6 +114,8 @@ TEST(PlantedTruth, NoisyMatrixRecoversWeightsAndShuffledControlFitsFarWorse) {
   for (const auto& [a, b] : p.pairs) shuffled.push_back(D[perm[a]][perm[b]]);
   const auto ts = plm::fit_table(p.features, p.pairs, shuffled, plm::mannequin_weight_groups(),
                                  options("positions-manhattan"));
+  std::printf("negative control: planted difference %.4f, shuffled %.4f (%.1fx)\n", c.difference,
+              ts.cells[0].difference, ts.cells[0].difference / c.difference);
   // Stated margin: the shuffled matrix's residual is at least 3× the planted fit's.
   EXPECT_GT(ts.cells[0].difference, 3.0 * c.difference)
       << "planted " << c.difference << " shuffled " << ts.cells[0].difference;
