@@ -77,7 +77,13 @@ layout(location = 5) in vec4 i_scale;  // scale xyz, taper (radius at y=1 / at y
 layout(location = 6) in vec4 i_extra;  // grain seed, shade
 uniform mat4 u_view_proj;
 uniform mat4 u_view;
-out vec3 v_normal;  // view space
+uniform vec3 u_key;   // view-space direction towards the key light
+uniform vec3 u_fill;  // view-space direction towards the fill light
+uniform vec3 u_up;    // view-space world up
+uniform vec3 u_half;  // view-space half vector of key light and view direction
+uniform vec3 u_key_colour, u_fill_colour, u_sky, u_ground;
+out vec3 v_light;   // diffuse light, linear
+out float v_spec;   // varnish highlight
 out vec3 v_local;   // metres in the part's own frame (grain runs along y)
 out vec2 v_extra;
 void main() {
@@ -89,7 +95,17 @@ void main() {
   vec3 n = a_normal / i_scale.xyz;
   n.y -= (i_scale.w - 1.0) / i_scale.y * length(a_normal.xz);
   vec3 world = R * local + T;
-  v_normal = mat3(u_view) * (R * n);
+  vec3 N = normalize(mat3(u_view) * (R * n));
+  // Lighting per vertex (the software rasteriser's fragment budget goes to
+  // the grain): wrapped diffuse key, weak fill, sky/ground ambient.
+  float key = clamp(dot(N, u_key) * 0.8 + 0.2, 0.0, 1.0);
+  float fill = clamp(dot(N, u_fill) * 0.7 + 0.3, 0.0, 1.0);
+  float hemi = 0.5 + 0.5 * dot(N, u_up);
+  v_light = u_key_colour * key + u_fill_colour * fill + mix(u_ground, u_sky, hemi);
+  // Satin varnish: a broad, weak highlight (cosine to the 16th by squaring).
+  float h = max(dot(N, u_half), 0.0);
+  h *= h; h *= h; h *= h; h *= h;
+  v_spec = h * 0.08;
   v_local = local;
   v_extra = i_extra.xy;
   gl_Position = u_view_proj * vec4(world, 1.0);
@@ -97,39 +113,23 @@ void main() {
 )";
 
 const char* kBodyFragment = R"(#version 330 core
-in vec3 v_normal;
+in vec3 v_light;
+in float v_spec;
 in vec3 v_local;
 in vec2 v_extra;
-uniform vec3 u_key;   // view-space direction towards the key light
-uniform vec3 u_fill;  // view-space direction towards the fill light
-uniform vec3 u_up;    // view-space world up
-uniform vec3 u_half;  // view-space half vector of key light and view direction
-uniform vec3 u_key_colour, u_fill_colour, u_sky, u_ground;
 uniform vec3 u_wood_light;
 uniform vec3 u_wood_dark;
 out vec4 o_colour;
 void main() {
   // Growth rings: distance from an off-centre axis along the part, warped by
-  // a few slow sines (cheap enough for a software rasteriser), plus faint
-  // streaks along the grain.
+  // a slow sine, light and dark wood alternating.
   vec3 p = v_local + v_extra.x * vec3(0.37, 1.91, 0.73);
   float warp = sin(p.y * 9.0 + p.x * 23.0 + p.z * 17.0);
   float rings = fract(length(p.xz + vec2(0.06, 0.13)) * 26.0 + warp * 0.35 + p.y * 0.8);
   float late = smoothstep(0.0, 0.3, rings) * (1.0 - smoothstep(0.5, 1.0, rings));
   vec3 albedo = mix(u_wood_dark, u_wood_light, 0.55 + 0.45 * late) * v_extra.y;
-  albedo *= albedo;  // display colour to (roughly) linear light: gamma 2
-  vec3 N = normalize(v_normal);
-  // Soft light: wrapped diffuse for the key, a weak fill, and a sky/ground ambient.
-  float key = clamp(dot(N, u_key) * 0.8 + 0.2, 0.0, 1.0);
-  float fill = clamp(dot(N, u_fill) * 0.7 + 0.3, 0.0, 1.0);
-  float hemi = 0.5 + 0.5 * dot(N, u_up);
-  vec3 light = u_key_colour * key + u_fill_colour * fill + mix(u_ground, u_sky, hemi);
-  // Satin varnish: a broad, weak highlight (cosine to the 32nd by squaring);
-  // the half vector is per viewport, the field of view being narrow.
-  float h = max(dot(N, u_half), 0.0);
-  h *= h; h *= h; h *= h; h *= h; h *= h;
-  vec3 c = albedo * light + vec3(h * 0.10);
-  o_colour = vec4(sqrt(c), 1.0);  // back to display values
+  // Light in (roughly) linear space, gamma 2: square the albedo, take the root.
+  o_colour = vec4(sqrt(albedo * albedo * v_light + vec3(v_spec)), 1.0);
 }
 )";
 
@@ -335,11 +335,11 @@ Status MannequinRenderer::init() {
   std::vector<unsigned> idx;
   // Modest tessellation: smooth silhouettes at quadrant size, cheap on llvmpipe.
   // Triangle count dominates the cost on llvmpipe, so keep meshes lean.
-  sphere_mesh(12, 18, v, idx);
+  sphere_mesh(10, 16, v, idx);
   upload_mesh(sphere_.vao, sphere_.vbo, sphere_.ebo, sphere_.instances, v, idx, kBigBlobs);
   sphere_.index_count = int(idx.size());
   v.clear(), idx.clear();
-  sphere_mesh(7, 10, v, idx);
+  sphere_mesh(6, 9, v, idx);
   upload_mesh(ball_.vao, ball_.vbo, ball_.ebo, ball_.instances, v, idx, kBlobCount - kBigBlobs);
   ball_.index_count = int(idx.size());
   v.clear(), idx.clear();
@@ -398,7 +398,7 @@ void MannequinRenderer::build_instances(const GlobalPose& pose) {
     o[4] = c[0], o[5] = c[1], o[6] = c[2], o[7] = a;
     o[8] = hard, o[9] = o[10] = o[11] = 0;
   };
-  put_floor(0, 0, 0.62f, 0.62f, floor_colour_, 1.0f, 0.9f);
+  put_floor(0, 0, 0.62f, 0.62f, floor_colour_, 0.6f, 0.85f);  // half-blended: a subtle cue
   put_floor(float(P[pelvis].x()), float(P[pelvis].z()), 0.28f, 0.24f, {0, 0, 0}, 0.22f, 0.0f);
   for (int f : {foot_l, foot_r}) {
     const Vec3 c = P[f] + Q[f] * Vec3(0, 0, 0.06);

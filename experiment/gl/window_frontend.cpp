@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <mutex>
 #include <optional>
@@ -565,6 +566,14 @@ Status run_preview(const WindowOptions& options, const StimulusSet& set, const S
   return result;
 }
 
+namespace {
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+}  // namespace
+
 Status run_frame_benchmark(const WindowOptions& options, const StimulusSet& set, const StudyConfig& config,
                            int frames) {
   if (frames <= 0) return InputError{"--benchmark-frames", "", "must be a positive number of frames"};
@@ -589,7 +598,9 @@ Status run_frame_benchmark(const WindowOptions& options, const StimulusSet& set,
       std::vector<double> ms;
       ms.reserve(size_t(frames));
       auto last = Clock::now();
+      double cpu0 = 0;
       for (int f = -warmup; f < frames; ++f) {
+        if (f == 0) cpu0 = process_cpu_s();
         glfwPollEvents();
         for (size_t p = 0; p < 4; ++p) grid.loop_time_s[p] = f / 60.0 + 0.25 * double(p);
         painter.draw_grid(grid, sw.fb_w, sw.fb_h);
@@ -600,12 +611,16 @@ Status run_frame_benchmark(const WindowOptions& options, const StimulusSet& set,
         if (f >= 0) ms.push_back(std::chrono::duration<double, std::milli>(now - last).count());
         last = now;
       }
+      const double cpu_ms = (process_cpu_s() - cpu0) * 1000 / frames;
       std::sort(ms.begin(), ms.end());
       auto pct = [&](double q) { return ms[std::min(ms.size() - 1, size_t(q * double(ms.size())))]; };
       std::printf("frames %d at %dx%d (%s)\n", frames, sw.fb_w, sw.fb_h,
                   reinterpret_cast<const char*>(glGetString(GL_RENDERER)));
       std::printf("frame time ms: p50 %.2f  p90 %.2f  p99 %.2f  max %.2f\n", pct(0.50), pct(0.90), pct(0.99),
                   ms.back());
+      // CPU time of all threads (the software rasteriser's too): what a frame
+      // costs independently of how busy the machine is.
+      std::printf("cpu time per frame, all threads of this process: %.2f ms\n", cpu_ms);
       std::fflush(stdout);
     }
   }
