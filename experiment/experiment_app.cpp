@@ -113,6 +113,11 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
     config = *c;
   }
   WindowRequest wr{o.fullscreen, o.monitor, config.window_width, config.window_height, o.screenshot_dir};
+  if (!o.screenshot_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(o.screenshot_dir, ec);
+    if (ec) return bad(err, InputError{o.screenshot_dir, "", "cannot create the screenshot folder: " + ec.message()});
+  }
 
   if (!o.preview.empty() || o.benchmark_frames > 0) {
     std::string set_name = o.preview.empty() ? o.stimuli : o.preview.front();
