@@ -123,7 +123,7 @@ int run_analyze(int argc, char** argv) {
               sel->participants.size(), sel->choices.size(), study->walkers.size(), sel->exclusions.size());
   std::printf("pairs shown: min %d, median %.1f, max %d; %d never shown\n", a.coverage.min_shown, a.coverage.median_shown,
               a.coverage.max_shown, a.coverage.missing);
-  std::printf("triangle inequality: %lld of %lld (%.1f %%)\n", a.triangle.satisfied, a.triangle.total,
+  std::printf("triangle inequality: %lld of %lld (%.2f %%)\n", a.triangle.satisfied, a.triangle.total,
               100.0 * a.triangle.fraction);
   if (a.split_half.available)
     std::printf("split-half r = %.3f, Spearman-Brown %.3f\n", a.split_half.r, a.split_half.spearman_brown);

@@ -274,7 +274,13 @@ std::string report_html(const AnalysedStudy& s, const std::vector<std::vector<un
   h += "</table>\n";
   for (const auto& w : st.warnings) h += "<p class=\"warn\">warning: " + esc(w) + "</p>\n";
 
-  h += "<h2>Inputs and exclusions</h2>\n<p>" + std::to_string(st.files.size()) + " database file(s) read.</p>\n";
+  h += "<h2>Inputs and exclusions</h2>\n<p>" + std::to_string(st.files.size()) + " database file(s) read";
+  // A short list helps; ten thousand file names do not.
+  if (st.files.size() <= 40) {
+    h += ":</p><p style=\"font-size:12px;color:#555\">";
+    for (size_t i = 0; i < st.files.size(); ++i) h += (i ? ", " : "") + esc(st.files[i]);
+  }
+  h += "</p>\n";
   if (sel.exclusions.empty()) {
     h += "<p>No session excluded.</p>\n";
   } else {
@@ -290,7 +296,7 @@ std::string report_html(const AnalysedStudy& s, const std::vector<std::vector<un
   kv("times shown per pair", "min " + std::to_string(a.coverage.min_shown) + ", median " + fmt(a.coverage.median_shown, "%.1f") +
                                  ", max " + std::to_string(a.coverage.max_shown));
   kv("triangle inequality", std::to_string(a.triangle.satisfied) + " of " + std::to_string(a.triangle.total) +
-                                " satisfied (" + fmt(100 * a.triangle.fraction, "%.1f") + " %; the paper: 98.6 %)");
+                                " satisfied (" + fmt(100 * a.triangle.fraction, "%.2f") + " %; the paper: 98.6 %)");
   kv("split-half reliability", a.split_half.available
                                    ? "r = " + fmt(a.split_half.r) + " (95 % of splits " + fmt(a.split_half.r_p025) + " to " +
                                          fmt(a.split_half.r_p975) + "), Spearman&ndash;Brown " + fmt(a.split_half.spearman_brown) +
