@@ -129,7 +129,7 @@ RefreshMeasure measure_refresh(GLFWwindow* win, ScreenPainter& painter, int fb_w
   const double median = sorted[sorted.size() / 2];
   // Clearly faster than the display's nominal rate: swaps do not wait for the
   // refresh (vsync ignored, e.g. a virtual X server); pace at the nominal rate.
-  if (median < 0.8 / nominal_hz) {
+  if (median < 0.9 / nominal_hz) {
     m.vsync_effective = false;
     m.period_s = 1.0 / nominal_hz;
     return m;
@@ -167,7 +167,7 @@ struct Session {
   GLFWwindow* window = nullptr;
   Clock::time_point origin;
   std::mutex mutex;  // guards scheduler
-  std::atomic<bool> render_done{false}, exit_requested{false}, started{false};
+  std::atomic<bool> render_done{false}, exit_requested{false}, started{false}, stop_seen{false};
   std::atomic<int> fb_w{0}, fb_h{0};
   std::optional<InputError> render_error;  // written by the render thread before render_done
   double nominal_hz = 60;
@@ -367,6 +367,10 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
         last_kind = s.kind, last_onset = onset;
       }
       glFinish();
+      // However the loop ended (exit requested before the first frame, a
+      // render error), a started session is never left running.
+      std::lock_guard<std::mutex> lock(S.mutex);
+      if (!S.scheduler.finished()) S.scheduler.abort(S.now(), S.stop_seen ? "signal" : "exit");
     }
   }  // painter's GL objects go while the context is current
   glfwMakeContextCurrent(nullptr);
@@ -439,10 +443,14 @@ Result<int> run_windowed_session(const WindowOptions& options, const StimulusSet
     }
     glfwWaitEventsTimeout(std::max(0.0, timeout));
     if (stop_requested && !signalled) {
-      signalled = true;
       const double t = S.now();
       std::lock_guard<std::mutex> lock(S.mutex);
-      if (S.started && !S.scheduler.finished()) S.scheduler.abort(t, "signal");
+      // Before start() the render thread aborts on its way out (see there).
+      S.stop_seen = true;
+      if (S.started) {
+        signalled = true;
+        if (!S.scheduler.finished()) S.scheduler.abort(t, "signal");
+      }
       S.exit_requested = true;
     }
     // Fire the synthetic clicks that are due, through the mouse's path.

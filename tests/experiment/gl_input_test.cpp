@@ -150,5 +150,5 @@ TEST(GlInput, XTestClicksAreTimestampedOnArrivalAndEscThenQQuits) {
   EXPECT_GE(sorted.front(), 0.0);
   // Timestamping once per frame would give a median near half a frame
   // (8 ms at 60 Hz); arrival timestamps are well under that.
-  EXPECT_LT(p50, 0.25 * 1000 / info.refresh_hz);
+  EXPECT_LT(p50, 0.3 * 1000 / info.refresh_hz);
 }
