@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -127,11 +128,13 @@ RefreshMeasure measure_refresh(GLFWwindow* win, ScreenPainter& painter, int fb_w
   std::sort(sorted.begin(), sorted.end());
   RefreshMeasure m;
   const double median = sorted[sorted.size() / 2];
-  // Clearly faster than the display's nominal rate: swaps do not wait for the
-  // refresh (vsync ignored, e.g. a virtual X server); pace at the nominal rate.
-  if (median < 0.9 / nominal_hz) {
+  // Not locked to the display's nominal rate (a vsync'd swap lands within a
+  // few % of the refresh period, never clearly faster): swaps do not wait for
+  // the refresh (vsync ignored, e.g. a virtual X server); pace at the nominal rate.
+  const double nominal_period = 1.0 / nominal_hz;
+  if (median < 1.5 * nominal_period && std::abs(median / nominal_period - 1.0) > 0.05) {
     m.vsync_effective = false;
-    m.period_s = 1.0 / nominal_hz;
+    m.period_s = nominal_period;
     return m;
   }
   m.period_s = median;
