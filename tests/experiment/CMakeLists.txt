@@ -7,6 +7,10 @@ if(PLM_EXPERIMENT_GL_TESTS)
 endif()
 
 plm_add_test(experiment_test SOURCES ${PLM_EXPERIMENT_TESTS} LIBS plm_experiment)
+if(TARGET plm_metric AND PLM_EXPERIMENT_WITH_METRIC)
+  target_link_libraries(experiment_test PRIVATE plm_metric)
+  target_compile_definitions(experiment_test PRIVATE PLM_HAVE_METRIC=1)
+endif()
 # The executable tests run plm-experiment: build it first.
 if(TARGET plm-experiment)
   add_dependencies(experiment_test plm-experiment)
