@@ -181,12 +181,26 @@ TEST(PlmExperiment, KilledSessionKeepsEveryEndedAttemptIsMarkedCrashedAndResumes
   auto reference = *SessionDb::open_read_only(t.file("ref.sqlite"))->attempts();
 
   const double scale = 20;  // virtual seconds per wall second
-  auto t0 = std::chrono::steady_clock::now();
   pid_t pid = spawn({"--participant", "K", "--db", t.file("k.sqlite"), "--headless", "--simulate", obs, "--seed", "21",
                      "--realtime", "--time-scale", "20"},
                     t.file("k.out"), t.file("k.err"));
   ASSERT_GT(pid, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  // The session clock starts when the database has been created; wait for it,
+  // then for a few attempts, and kill the process mid-session.
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!fs::exists(t.file("k.sqlite")) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    auto db = SessionDb::open_read_only(t.file("k.sqlite"));
+    if (db.ok()) {
+      auto a = db->attempts();
+      if (a.ok() && a->size() >= 5) break;
+    }
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "the session did not get going";
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));  // into the next trial
   kill(pid, SIGKILL);
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(wait_exit(pid), 128 + SIGKILL);
@@ -196,14 +210,14 @@ TEST(PlmExperiment, KilledSessionKeepsEveryEndedAttemptIsMarkedCrashedAndResumes
     ASSERT_TRUE(db.ok()) << db.error().to_string();
     EXPECT_EQ(db->session()->status, SessionStatus::running);
     auto got = *db->attempts();
-    ASSERT_GT(got.size(), 3u);
+    ASSERT_GE(got.size(), 5u);
     ASSERT_LT(got.size(), reference.size());
     // What it holds is exactly the start of the uninterrupted session ...
     std::vector<AttemptRecord> prefix(reference.begin(), reference.begin() + long(got.size()));
     EXPECT_EQ(plm::experiment::compare_attempts(prefix, got), "");
-    // ... and nothing that ended before the kill is missing (0.5 s margin for start-up).
+    // ... and nothing that ended before the kill is missing (0.3 s margin for start-up).
     for (const auto& r : reference)
-      if (end_time(r, 10.0) < (wall - 0.5) * scale) {
+      if (end_time(r, 10.0) < (wall - 0.3) * scale) {
         bool found = false;
         for (const auto& g : got) found = found || (g.trial == r.trial && g.attempt == r.attempt);
         EXPECT_TRUE(found) << "trial " << r.trial << " ended at " << end_time(r, 10) << " s, killed at "
