@@ -10,7 +10,7 @@ gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e TIMEOU
 
 add_executable(e2e_gui_tests gui_smoke_test.cpp)
 target_link_libraries(e2e_gui_tests PRIVATE plm_test_common)
-gtest_discover_tests(e2e_gui_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "e2e;gui" TIMEOUT 300)
+gtest_discover_tests(e2e_gui_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "e2e;gui" RESOURCE_LOCK x_display TIMEOUT 300)
 
 # The executables must be built before these tests run.
 foreach(tool plm-stimuli plm-experiment plm-analyze plm-fit)

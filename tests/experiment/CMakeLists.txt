@@ -23,7 +23,8 @@ if(PLM_EXPERIMENT_GL_TESTS AND TARGET plm_experiment_gl)
     add_dependencies(experiment_gl_test plm-experiment)
   endif()
   gtest_discover_tests(experiment_gl_test DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS gui ENVIRONMENT "PLM_BIN_DIR=${CMAKE_BINARY_DIR}")
+    # One X display is shared: synthetic clicks must not reach another test's window.
+    PROPERTIES LABELS gui RESOURCE_LOCK x_display ENVIRONMENT "PLM_BIN_DIR=${CMAKE_BINARY_DIR}")
 endif()
 
 if(PLM_BUILD_BENCHMARKS)
