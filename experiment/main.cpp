@@ -2,6 +2,7 @@
 // simulated observer), resumes, replays, previews stimuli. Logic in
 // experiment/experiment_app.cpp; this file parses arguments.
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <iostream>
 
 #include "experiment/experiment_app.h"
@@ -54,7 +55,9 @@ int main(int argc, char** argv) {
   app.add_option("--participant", o.participant, "participant id, recorded in the session");
   app.add_option("--db", o.db, "session database file (SQLite) to create, or to resume");
   app.add_option("--config", o.config_path, "study configuration JSON (--write-config writes the defaults)");
-  app.add_option("--seed", o.seed, "seed of the trial plan (default: the config's, else random; recorded)");
+  // Read as text and parsed in base 10: CLI11 would take "08" for octal.
+  std::string seed_text;
+  app.add_option("--seed", seed_text, "seed of the trial plan (default: the config's, else random; recorded)");
   app.add_option("--simulate", o.simulate_path, "OBSERVER.json: a simulated participant answers");
   app.add_flag("--headless", o.headless, "no window: a virtual clock (needs --simulate or --replay)");
   app.add_flag("--realtime", o.realtime, "headless: follow the wall clock instead of running flat out");
@@ -77,6 +80,16 @@ int main(int argc, char** argv) {
     if (e.get_exit_code() == 0) return app.exit(e);
     std::cerr << "plm-experiment: " << e.what() << " (see --help)\n";
     return 2;
+  }
+  if (!seed_text.empty()) {
+    long long seed = 0;
+    const char* end = seed_text.data() + seed_text.size();
+    const auto [ptr, ec] = std::from_chars(seed_text.data(), end, seed);
+    if (ec != std::errc() || ptr != end) {
+      std::cerr << "plm-experiment: --seed: expected a decimal integer, got '" << seed_text << "'\n";
+      return 2;
+    }
+    o.seed = seed;
   }
   return plm::experiment::run_experiment(o, window_hooks(), std::cout, std::cerr);
 }

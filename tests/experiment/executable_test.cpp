@@ -430,3 +430,22 @@ TEST(PlmExperiment, HelpAndVersion) {
   EXPECT_EQ(n.code, 2);
   EXPECT_EQ(lines(n.err), 1);
 }
+
+// Seeds are decimal: a zero-padded "08" is seed 8 (CLI11 alone reads it as
+// octal and fails), and "12x" is refused with one line.
+TEST(PlmExperiment, SeedIsDecimalEvenWithLeadingZeros) {
+  TempDir t;
+  const std::string obs = std::string(PLM_SOURCE_DIR) + "/experiment/observers/default21-style-observer.json";
+  ASSERT_EQ(run(t, {"--participant", "A", "--db", t.file("a.sqlite"), "--headless", "--simulate", obs, "--seed", "08"}).code, 0);
+  ASSERT_EQ(run(t, {"--participant", "B", "--db", t.file("b.sqlite"), "--headless", "--simulate", obs, "--seed", "8"}).code, 0);
+  auto a = plm::schema::SessionDb::open_read_only(t.file("a.sqlite"));
+  auto b = plm::schema::SessionDb::open_read_only(t.file("b.sqlite"));
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->session()->seed, 8);
+  EXPECT_EQ(b->session()->seed, 8);
+  Exec bad = run(t, {"--participant", "C", "--db", t.file("c.sqlite"), "--headless", "--simulate", obs, "--seed", "12x"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_EQ(lines(bad.err), 1);
+  EXPECT_NE(bad.err.find("--seed"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(t.file("c.sqlite")));
+}
