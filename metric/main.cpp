@@ -13,6 +13,7 @@
 #include "metric/report.h"
 #include "metric/table_output.h"
 #include "plm/version.h"
+#include "stimuli/bake.h"
 #include "stimuli/stimulus_set.h"
 
 namespace {
@@ -27,6 +28,25 @@ const plm::Walker* find_walker(const plm::StimulusSet& set, const std::string& i
   const plm::Walker* w = set.find(id);
   if (!w) err = {set_path, "", "no walker '" + id + "' in the stimulus set"};
   return w;
+}
+
+bool is_bvh_path(const std::string& s) {
+  const std::string ext = std::filesystem::path(s).extension().string();
+  return ext == ".bvh" || ext == ".BVH";
+}
+
+// A walker of the set, or a BVH file baked on the fly onto the mannequin
+// (kept in `storage` so the pointer stays valid).
+const plm::Walker* resolve_walker(const plm::StimulusSet& set, const std::string& id_or_bvh,
+                                  const std::string& set_path, plm::Walker& storage, plm::InputError& err) {
+  if (!is_bvh_path(id_or_bvh)) return find_walker(set, id_or_bvh, set_path, err);
+  auto baked = plm::bake_bvh_file(id_or_bvh);
+  if (!baked) {
+    err = baked.error();
+    return nullptr;
+  }
+  storage = std::move(*baked);
+  return &storage;
 }
 
 }  // namespace
@@ -53,8 +73,8 @@ int main(int argc, char** argv) {
   auto* compare = app.add_subcommand("compare", "distance of two walkers under a metric file");
   std::string metric_path, a_id, b_id;
   compare->add_option("--metric", metric_path, "metric JSON file")->required();
-  compare->add_option("A", a_id, "first walker id")->required();
-  compare->add_option("B", b_id, "second walker id")->required();
+  compare->add_option("A", a_id, "first walker id, or a BVH file baked on the fly")->required();
+  compare->add_option("B", b_id, "second walker id, or a BVH file baked on the fly")->required();
   compare->add_option("--stimuli", stimuli, "stimulus set file or built-in name");
 
   auto* maps = app.add_subcommand("maps", "motion maps per component and group (PNG)");
@@ -86,8 +106,9 @@ int main(int argc, char** argv) {
   if (*compare) {
     auto metric = plm::Metric::load(metric_path);
     if (!metric) return fail(metric.error());
-    const plm::Walker* a = find_walker(*set, a_id, stimuli, err);
-    const plm::Walker* b = a ? find_walker(*set, b_id, stimuli, err) : nullptr;
+    plm::Walker baked_a, baked_b;
+    const plm::Walker* a = resolve_walker(*set, a_id, stimuli, baked_a, err);
+    const plm::Walker* b = a ? resolve_walker(*set, b_id, stimuli, baked_b, err) : nullptr;
     if (!a || !b) return fail(err);
     const std::string bad = metric->skeleton_mismatch(a->loop.skeleton);
     if (!bad.empty()) return fail({metric_path, "key skeleton", bad});

@@ -170,6 +170,15 @@ Result<Walker> bake_walker(const ManifestEntry& entry) {
   return w;
 }
 
+Result<Walker> bake_bvh_file(const std::string& bvh_path) {
+  ManifestEntry entry;
+  entry.id = std::filesystem::path(bvh_path).stem().string();
+  entry.file = bvh_path;
+  entry.path = bvh_path;
+  if (!std::filesystem::is_regular_file(bvh_path)) return InputError{bvh_path, "", "no such BVH file"};
+  return bake_walker(entry);
+}
+
 Result<StimulusSet> bake_manifest(const Manifest& manifest) {
   StimulusSet set;
   set.name = manifest.name;

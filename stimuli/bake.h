@@ -51,6 +51,10 @@ Result<Clip> import_walk_on_mannequin(const std::string& bvh_path, const BvhImpo
 // source = {"file", "options"}).
 Result<Walker> bake_walker(const ManifestEntry& entry);
 
+// A single BVH take baked on the fly with the default import options (units
+// detected, Y up, joint map detected); the walker's id is the file's stem.
+Result<Walker> bake_bvh_file(const std::string& bvh_path);
+
 // Every entry of the manifest, in order; stops at the first failure.
 Result<StimulusSet> bake_manifest(const Manifest& manifest);
 

@@ -168,3 +168,33 @@ TEST(PlmFitCli, FitsTheTableWritesFilesAndCompares) {
 }
 
 }  // namespace
+
+namespace {
+
+// compare on two BVH files baked on the fly: a take against itself is at the
+// metric's constant (0 here), two different walkers are not; a broken or
+// missing BVH file is one line naming it.
+TEST(PlmFitCli, CompareBakesBvhFilesOnTheFly) {
+  const std::string mocap = PLM_MOCAP_DIR;
+  if (!fs::exists(mocap + "/cmu-mb/07_01.bvh")) GTEST_SKIP() << "shared mocap folder not found at " << mocap;
+  const std::string metric = std::string(PLM_SOURCE_DIR) + "/tests/e2e/data/truth-angles-manhattan-metric.json";
+  const std::string a = mocap + "/cmu-mb/07_01.bvh", b = mocap + "/cmu-mb/08_01.bvh";
+  auto distance = [](const CliRun& r) { return std::stod(r.out.substr(r.out.rfind(' ', r.out.find(" (best") - 1) + 1)); };
+  const CliRun same = run("compare --metric " + metric + " " + a + " " + a);
+  ASSERT_EQ(same.code, 0) << same.err;
+  EXPECT_EQ(same.out.rfind("07_01 07_01 ", 0), 0u) << same.out;
+  EXPECT_NEAR(distance(same), 0.0, 1e-9);
+  const CliRun other = run("compare --metric " + metric + " " + a + " " + b);
+  ASSERT_EQ(other.code, 0) << other.err;
+  EXPECT_GT(distance(other), 0.01) << other.out;
+  // A walker of the set against a BVH file works too (both on the mannequin).
+  EXPECT_EQ(run("compare --metric " + metric + " M1 " + a).code, 0);
+
+  const fs::path broken = temp("broken.bvh");
+  write(broken, "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n");
+  expect_one_line_error(run("compare --metric " + metric + " " + broken.string() + " M1"), broken.string(), "line");
+  expect_one_line_error(run("compare --metric " + metric + " M1 " + temp("missing.bvh").string()),
+                        temp("missing.bvh").string(), "no such BVH file");
+}
+
+}  // namespace
