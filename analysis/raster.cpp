@@ -1,5 +1,7 @@
 #include "analysis/raster.h"
 
+#include "stimuli/png.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -10,11 +12,7 @@
 #pragma GCC diagnostic ignored "-Wunused-function"
 #pragma GCC diagnostic ignored "-Wsign-compare"
 #endif
-// Both headers are single-file libraries; static keeps their symbols private
-// to this file so they cannot clash with another library embedding them.
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#define STB_IMAGE_WRITE_STATIC
-#include <stb_image_write.h>
+// stb_easy_font is header-only and all-static; PNG encoding is stimuli/png's.
 #include <stb_easy_font.h>
 #if defined(__GNUC__)
 #pragma GCC diagnostic pop
@@ -92,15 +90,6 @@ int text_width(const std::string& text, int scale) {
   return stb_easy_font_width(const_cast<char*>(text.c_str())) * scale;
 }
 
-std::vector<unsigned char> encode_png(const Image& im) {
-  std::vector<unsigned char> out;
-  auto sink = [](void* ctx, void* data, int size) {
-    auto* o = static_cast<std::vector<unsigned char>*>(ctx);
-    o->insert(o->end(), static_cast<unsigned char*>(data), static_cast<unsigned char*>(data) + size);
-  };
-  if (im.width > 0 && im.height > 0)
-    stbi_write_png_to_func(sink, &out, im.width, im.height, 3, im.rgb.data(), 3 * im.width);
-  return out;
-}
+std::vector<unsigned char> encode_png(const Image& im) { return encode_png_rgb(im.width, im.height, im.rgb); }
 
 }  // namespace plm::analysis

@@ -32,6 +32,17 @@ Status write_png_rgb(const std::string& path, int width, int height, const std::
   return Ok{};
 }
 
+std::vector<unsigned char> encode_png_rgb(int width, int height, const std::vector<unsigned char>& rgb) {
+  std::vector<unsigned char> out;
+  if (width <= 0 || height <= 0 || rgb.size() != static_cast<size_t>(3) * width * height) return out;
+  auto sink = [](void* ctx, void* data, int size) {
+    auto* o = static_cast<std::vector<unsigned char>*>(ctx);
+    o->insert(o->end(), static_cast<unsigned char*>(data), static_cast<unsigned char*>(data) + size);
+  };
+  stbi_write_png_to_func(sink, &out, width, height, 3, rgb.data(), 3 * width);
+  return out;
+}
+
 std::array<unsigned char, 3> colormap(double t) {
   // Nine samples of matplotlib's viridis (perceptually uniform, dark at 0),
   // linearly interpolated in between.
