@@ -101,11 +101,15 @@ void main() {
   float key = clamp(dot(N, u_key) * 0.8 + 0.2, 0.0, 1.0);
   float fill = clamp(dot(N, u_fill) * 0.7 + 0.3, 0.0, 1.0);
   float hemi = 0.5 + 0.5 * dot(N, u_up);
-  v_light = u_key_colour * key + u_fill_colour * fill + mix(u_ground, u_sky, hemi);
-  // Satin varnish: a broad, weak highlight (cosine to the 16th by squaring).
+  // Light is summed in linear space and sent gamma-encoded (gamma 2): the
+  // display value sqrt(albedo^2 * light) is then albedo * sqrt(light), one
+  // multiply per fragment instead of three square roots.
+  v_light = sqrt(u_key_colour * key + u_fill_colour * fill + mix(u_ground, u_sky, hemi));
+  // Satin varnish: a broad, weak highlight (cosine to the 16th by squaring),
+  // added in display space.
   float h = max(dot(N, u_half), 0.0);
   h *= h; h *= h; h *= h; h *= h;
-  v_spec = h * 0.08;
+  v_spec = h * 0.05;
   v_local = local;
   v_extra = i_extra.xy;
   gl_Position = u_view_proj * vec4(world, 1.0);
@@ -128,8 +132,7 @@ void main() {
   float rings = fract(length(p.xz + vec2(0.06, 0.13)) * 26.0 + warp * 0.35 + p.y * 0.8);
   float late = smoothstep(0.0, 0.3, rings) * (1.0 - smoothstep(0.5, 1.0, rings));
   vec3 albedo = mix(u_wood_dark, u_wood_light, 0.55 + 0.45 * late) * v_extra.y;
-  // Light in (roughly) linear space, gamma 2: square the albedo, take the root.
-  o_colour = vec4(sqrt(albedo * albedo * v_light + vec3(v_spec)), 1.0);
+  o_colour = vec4(albedo * v_light + vec3(v_spec), 1.0);
 }
 )";
 
@@ -181,8 +184,8 @@ void sphere_mesh(int stacks, int slices, std::vector<float>& v, std::vector<unsi
     }
 }
 
-// Open unit cylinder along +Y from y = 0 to y = 1, radius 1; a few rings so
-// the taper's normal interpolates well.
+// Open unit cylinder along +Y from y = 0 to y = 1, radius 1, in `rings`
+// bands (one is enough: a cone's normal is the same at both ends).
 void cylinder_mesh(int rings, int slices, std::vector<float>& v, std::vector<unsigned>& idx) {
   for (int i = 0; i <= rings; ++i) {
     const float y = float(i) / rings;
@@ -333,17 +336,19 @@ Status MannequinRenderer::init() {
 
   std::vector<float> v;
   std::vector<unsigned> idx;
-  // Modest tessellation: smooth silhouettes at quadrant size, cheap on llvmpipe.
-  // Triangle count dominates the cost on llvmpipe, so keep meshes lean.
-  sphere_mesh(10, 16, v, idx);
+  // Triangle count dominates the cost on a software rasteriser, so meshes are
+  // as lean as a sub-pixel silhouette allows at 1080p: a regular n-gon of
+  // radius r pixels strays r(1 - cos(pi/n)) from the circle, under a pixel for
+  // the chest (r ~ 25 px, n = 12) and the limbs and joints (r < 13 px, n = 8-10).
+  sphere_mesh(8, 12, v, idx);
   upload_mesh(sphere_.vao, sphere_.vbo, sphere_.ebo, sphere_.instances, v, idx, kBigBlobs);
   sphere_.index_count = int(idx.size());
   v.clear(), idx.clear();
-  sphere_mesh(6, 9, v, idx);
+  sphere_mesh(5, 8, v, idx);
   upload_mesh(ball_.vao, ball_.vbo, ball_.ebo, ball_.instances, v, idx, kBlobCount - kBigBlobs);
   ball_.index_count = int(idx.size());
   v.clear(), idx.clear();
-  cylinder_mesh(2, 14, v, idx);
+  cylinder_mesh(1, 10, v, idx);
   upload_mesh(cylinder_.vao, cylinder_.vbo, cylinder_.ebo, cylinder_.instances, v, idx, kSegmentCount);
   cylinder_.index_count = int(idx.size());
   v = {-1, 0, -1, 0, 1, 0, 1, 0, -1, 0, 1, 0, 1, 0, 1, 0, 1, 0, -1, 0, 1, 0, 1, 0};

@@ -65,7 +65,11 @@ void ScreenPainter::clear(int fb_w, int fb_h) {
   glViewport(0, 0, fb_w, fb_h);
   glClearColor(look_.background[0], look_.background[1], look_.background[2], 1.0f);
   glClearDepth(1.0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glClearStencil(0);
+  // Clear stencil with depth although nothing uses it: in a packed
+  // depth-stencil buffer a depth-only clear is a masked read-modify-write of
+  // every pixel, which on a software rasteriser cost half of an empty frame.
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
 }
 
 void ScreenPainter::draw_text_screen(const std::string& text, bool large, int fb_w, int fb_h) {
@@ -82,9 +86,13 @@ void ScreenPainter::draw_grid(const GridFrame& f, int fb_w, int fb_h) {
   glEnable(GL_SCISSOR_TEST);
   for (int p = 0; p < 4; ++p) {
     if (!f.selected[size_t(p)]) continue;
-    PixelRect r = quadrant_rect(p, fb_w, fb_h);
-    clear_rect(r, selection_);
-    clear_rect({r.x + border, r.y + border, r.w - 2 * border, r.h - 2 * border}, look_.background);
+    // Four strips, not the whole quadrant: a scissored clear is a drawn quad,
+    // and filling a quarter of the screen twice costs a software renderer ~1 ms.
+    const PixelRect r = quadrant_rect(p, fb_w, fb_h);
+    clear_rect({r.x, r.y, r.w, border}, selection_);
+    clear_rect({r.x, r.y + r.h - border, r.w, border}, selection_);
+    clear_rect({r.x, r.y + border, border, r.h - 2 * border}, selection_);
+    clear_rect({r.x + r.w - border, r.y + border, border, r.h - 2 * border}, selection_);
   }
   glDisable(GL_SCISSOR_TEST);
   for (int p = 0; p < 4; ++p) {

@@ -56,6 +56,9 @@ Result<GLFWwindow*> open_window(const WindowOptions& options, const char* title,
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
   glfwWindowHint(GLFW_SAMPLES, 0);  // no MSAA: fill rate matters on software renderers
   glfwWindowHint(GLFW_DOUBLEBUFFER, GLFW_TRUE);
+  // No stencil: nothing uses it, and a depth buffer without one clears as a
+  // plain fill rather than a masked read-modify-write.
+  glfwWindowHint(GLFW_STENCIL_BITS, 0);
   GLFWmonitor* monitor = nullptr;
   int w = options.width, h = options.height;
   if (options.fullscreen) {
