@@ -311,8 +311,6 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
       AttemptKey anim_key{};
       bool anim_valid = false;
       double anim_origin = 0;
-      ScreenKind last_kind = ScreenKind::end;
-      bool last_onset = false;
       double finished_at = -1;
       GridFrame grid;
       ScreenState s;
@@ -366,11 +364,12 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
           S.scheduler.frame_presented(t, period);
         }
         last_swap = t;
-        // Wake the input thread when the screen changed (a simulated observer
-        // schedules its clicks from the trial's onset).
-        const bool onset = s.onset_s.has_value();
-        if (s.kind != last_kind || onset != last_onset) glfwPostEmptyEvent();
-        last_kind = s.kind, last_onset = onset;
+        // Wake the input thread after every swap. The swap shares the X
+        // connection and may have read an input event into Xlib's queue; the
+        // input thread, asleep on the socket, would not see it until more
+        // data arrived (up to a frame late). The wake also tells a simulated
+        // observer that the screen changed (it schedules from the onset).
+        glfwPostEmptyEvent();
       }
       glFinish();
       // However the loop ended (exit requested before the first frame, a

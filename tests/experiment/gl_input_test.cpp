@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -34,6 +35,7 @@ struct XTest {
   void* (*open_display)(const char*) = nullptr;
   int (*close_display)(void*) = nullptr;
   int (*flush)(void*) = nullptr;
+  int (*sync)(void*, int) = nullptr;
   unsigned char (*keysym_to_keycode)(void*, unsigned long) = nullptr;
   int (*fake_button)(void*, unsigned, int, unsigned long) = nullptr;
   int (*fake_key)(void*, unsigned, int, unsigned long) = nullptr;
@@ -46,11 +48,12 @@ struct XTest {
     open_display = reinterpret_cast<decltype(open_display)>(dlsym(x11, "XOpenDisplay"));
     close_display = reinterpret_cast<decltype(close_display)>(dlsym(x11, "XCloseDisplay"));
     flush = reinterpret_cast<decltype(flush)>(dlsym(x11, "XFlush"));
+    sync = reinterpret_cast<decltype(sync)>(dlsym(x11, "XSync"));
     keysym_to_keycode = reinterpret_cast<decltype(keysym_to_keycode)>(dlsym(x11, "XKeysymToKeycode"));
     fake_button = reinterpret_cast<decltype(fake_button)>(dlsym(xtst, "XTestFakeButtonEvent"));
     fake_key = reinterpret_cast<decltype(fake_key)>(dlsym(xtst, "XTestFakeKeyEvent"));
     fake_motion = reinterpret_cast<decltype(fake_motion)>(dlsym(xtst, "XTestFakeMotionEvent"));
-    if (!open_display || !flush || !fake_button || !fake_key || !fake_motion || !keysym_to_keycode) return false;
+    if (!open_display || !flush || !sync || !fake_button || !fake_key || !fake_motion || !keysym_to_keycode) return false;
     display = open_display(nullptr);
     return display != nullptr;
   }
@@ -64,6 +67,9 @@ struct XTest {
     if (display) close_display(display);
   }
 };
+
+// Enough clicks for a p90; `--gtest_repeat` or a larger count for a p99.
+const int kClicks = std::getenv("PLM_INPUT_CLICKS") ? std::atoi(std::getenv("PLM_INPUT_CLICKS")) : 40;
 
 double seconds_since(Clock::time_point origin) {
   return std::chrono::duration<double>(Clock::now() - origin).count();
@@ -96,7 +102,7 @@ TEST(GlInput, XTestClicksAreTimestampedOnArrivalAndEscThenQQuits) {
     logged.push_back(t);
   };
   std::atomic<bool> ready{false}, stop{false};
-  std::vector<double> injected;
+  std::vector<double> injected, processed;
   DisplayInfo info;
   std::thread injector([&] {
     while (!ready) std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -107,11 +113,15 @@ TEST(GlInput, XTestClicksAreTimestampedOnArrivalAndEscThenQQuits) {
     x.flush(x.display);
     std::mt19937 rng(1);
     std::uniform_int_distribution<int> gap_ms(23, 61);
-    for (int i = 0; i < 40; ++i) {
+    for (int i = 0; i < kClicks; ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(gap_ms(rng)));
       injected.push_back(seconds_since(origin));
       x.fake_button(x.display, 1, 1, 0);
-      x.flush(x.display);
+      // The server answers the sync after it has handled the fake press and
+      // queued the event to the window's client: about when the event
+      // reaches our process. Logged minus this is the front end's own delay.
+      x.sync(x.display, 0);
+      processed.push_back(seconds_since(origin));
       std::this_thread::sleep_for(std::chrono::milliseconds(8));
       x.fake_button(x.display, 1, 0, 0);
       x.flush(x.display);
@@ -139,16 +149,24 @@ TEST(GlInput, XTestClicksAreTimestampedOnArrivalAndEscThenQQuits) {
 
   // Each injected click was logged once, shortly after its injection.
   ASSERT_EQ(logged.size(), injected.size());
-  std::vector<double> err_ms;
-  for (size_t i = 0; i < logged.size(); ++i) err_ms.push_back((logged[i] - injected[i]) * 1000);
-  std::vector<double> sorted = err_ms;
-  std::sort(sorted.begin(), sorted.end());
-  const double p50 = sorted[sorted.size() / 2], p90 = sorted[sorted.size() * 9 / 10], mx = sorted.back();
-  std::printf("input timestamp error (XTest injection -> logged), %zu clicks at %.1f Hz: "
-              "p50 %.3f ms  p90 %.3f ms  max %.3f ms\n",
-              sorted.size(), info.refresh_hz, p50, p90, mx);
-  EXPECT_GE(sorted.front(), 0.0);
+  auto percentiles = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    auto q = [&](double f) { return v[std::min(v.size() - 1, size_t(f * double(v.size())))]; };
+    return std::array<double, 5>{q(0.5), q(0.9), q(0.99), v.back(), v.front()};
+  };
+  std::vector<double> total_ms, front_end_ms;
+  for (size_t i = 0; i < logged.size(); ++i) {
+    total_ms.push_back((logged[i] - injected[i]) * 1000);
+    front_end_ms.push_back((logged[i] - processed[i]) * 1000);
+  }
+  const auto total = percentiles(total_ms), front_end = percentiles(front_end_ms);
+  std::printf("input timestamp error, %zu clicks at %.1f Hz (ms: p50 / p90 / p99 / max)\n"
+              "  injection -> logged (X server included): %.3f / %.3f / %.3f / %.3f\n"
+              "  server handled -> logged (front end):    %.3f / %.3f / %.3f / %.3f\n",
+              total_ms.size(), info.refresh_hz, total[0], total[1], total[2], total[3], front_end[0], front_end[1],
+              front_end[2], front_end[3]);
+  EXPECT_GE(total[4], 0.0);  // no click is logged before it was made
   // Timestamping once per frame would give a median near half a frame
   // (8 ms at 60 Hz); arrival timestamps are well under that.
-  EXPECT_LT(p50, 0.3 * 1000 / info.refresh_hz);
+  EXPECT_LT(total[0], 0.3 * 1000 / info.refresh_hz);
 }
