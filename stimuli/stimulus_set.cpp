@@ -1,5 +1,6 @@
 #include "stimuli/stimulus_set.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -213,9 +214,17 @@ Result<StimulusSet> load_stimulus_set(const std::string& path) {
   const Reader r{path};
   std::ifstream in(path, std::ios::binary);
   if (!in) return InputError{path, "", "cannot open stimulus set"};
+  // Parse from memory: nlohmann's stream adapter reads a character at a time
+  // and was most of a headless session's start-up on a 4 MB set.
+  std::string text;
+  in.seekg(0, std::ios::end);
+  text.resize(size_t(std::max<std::streamoff>(0, in.tellg())));
+  in.seekg(0, std::ios::beg);
+  in.read(text.data(), std::streamsize(text.size()));
+  if (!in) return InputError{path, "", "cannot read stimulus set"};
   json j;
   try {
-    j = json::parse(in);
+    j = json::parse(text);
   } catch (const json::parse_error& e) {
     return InputError{path, "byte " + std::to_string(e.byte), "not a JSON stimulus set"};
   }
