@@ -70,11 +70,12 @@ void install_signal_handlers() {
   std::signal(SIGTERM, on_signal);
 }
 
-std::string compare_attempts(const std::vector<schema::AttemptRecord>& a, const std::vector<schema::AttemptRecord>& b) {
+std::string compare_attempts(const std::vector<schema::AttemptRecord>& a, const std::vector<schema::AttemptRecord>& b,
+                             double time_tolerance_s) {
   if (a.size() != b.size())
     return std::to_string(a.size()) + " recorded attempts, " + std::to_string(b.size()) + " replayed";
-  auto same_time = [](const std::optional<double>& x, const std::optional<double>& y) {
-    return x.has_value() == y.has_value() && (!x || std::abs(*x - *y) < 1e-9);
+  auto same_time = [&](const std::optional<double>& x, const std::optional<double>& y) {
+    return x.has_value() == y.has_value() && (!x || std::abs(*x - *y) < time_tolerance_s);
   };
   for (size_t i = 0; i < a.size(); ++i) {
     const auto &x = a[i], &y = b[i];
@@ -146,14 +147,14 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
     return 2;
   }
   const bool replay = !o.replay_path.empty();
-  const bool headless = o.headless || replay;
+  const bool headless = o.headless;
   if (o.headless && o.simulate_path.empty() && !replay) {
     err << "plm-experiment: --headless needs --simulate OBSERVER.json or --replay SESSION.sqlite (nobody to answer)\n";
     return 2;
   }
   if (!headless && !window.run_session) {
     err << "plm-experiment: this build has no window front end (built without PLM_BUILD_GUI); use --headless "
-           "--simulate OBSERVER.json\n";
+           "(with --simulate OBSERVER.json or --replay SESSION.sqlite)\n";
     return 2;
   }
 
@@ -308,16 +309,16 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
   TrialScheduler scheduler(config, plan, log, resume);
   install_signal_handlers();
   int rc = 0;
+  std::optional<ReplayResponder> rep;
+  std::optional<ObserverResponder> obs;
+  Responder* responder = nullptr;  // null: a person answers (windowed)
+  if (replay) responder = &rep.emplace(recorded_attempts);
+  else if (observer) responder = &obs.emplace(*observer);
   if (headless) {
     HeadlessOptions ho;
     ho.start_s = start_s;
     ho.time_scale = o.realtime ? o.time_scale : 0.0;
     ho.stop = &g_stop;
-    std::optional<ReplayResponder> rep;
-    std::optional<ObserverResponder> obs;
-    Responder* responder = nullptr;
-    if (replay) responder = &rep.emplace(recorded_attempts);
-    else responder = &obs.emplace(*observer);
     Status s = run_headless(scheduler, *responder, ho);
     if (!s) {
       err << "plm-experiment: " << s.error().to_string() << "\n";
@@ -327,7 +328,7 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
     auto on_display = [&](const DisplayReport& d) {
       db->set_display(d.gl_vendor, d.gl_renderer, d.width, d.height, d.refresh_hz);
     };
-    auto r = window.run_session(wr, *set, config, scheduler, observer ? &*observer : nullptr, on_display, g_stop);
+    auto r = window.run_session(wr, *set, config, scheduler, responder, on_display, g_stop);
     if (!r) {
       if (!scheduler.finished()) scheduler.abort(0, "window: " + r.error().message);
       db->set_status(schema::SessionStatus::aborted, schema::utc_now_iso8601());
@@ -358,7 +359,9 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
     std::vector<schema::AttemptRecord> replayed = *att;
     if (replayed.size() == recorded_attempts.size() + 1 && replayed.back().outcome == schema::Outcome::aborted)
       replayed.pop_back();
-    std::string diff = compare_attempts(recorded_attempts, replayed);
+    // Headless, times are exact; in a window, clicks land on the real clock
+    // a little after their due time.
+    std::string diff = compare_attempts(recorded_attempts, replayed, headless ? 1e-9 : kWindowReplayToleranceS);
     if (!diff.empty()) {
       err << "plm-experiment: " << o.db << ": replay differs from " << o.replay_path << ": " << diff << "\n";
       return 1;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "experiment/observer.h"
+#include "experiment/responder.h"
 #include "experiment/study_config.h"
 #include "experiment/trial_scheduler.h"
 #include "schema/session_db.h"
@@ -53,7 +54,7 @@ struct DisplayReport {
 };
 struct WindowHooks {
   std::function<Result<int>(const WindowRequest&, const StimulusSet&, const StudyConfig&, TrialScheduler&,
-                            SimulatedObserver*, const std::function<void(const DisplayReport&)>&,
+                            Responder*, const std::function<void(const DisplayReport&)>&,
                             const std::atomic<bool>&)>
       run_session;
   std::function<Status(const WindowRequest&, const StimulusSet&, const StudyConfig&, const std::vector<std::string>&,
@@ -72,9 +73,14 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
 std::atomic<bool>& stop_flag();
 void install_signal_handlers();
 
-
 // "" when two attempt lists hold the same trials (walkers, phases, outcome,
-// choices, click times, input method); otherwise the first difference.
+// choices, click times within `time_tolerance_s`, input method); otherwise the
+// first difference.
 std::string compare_attempts(const std::vector<schema::AttemptRecord>& recorded,
-                             const std::vector<schema::AttemptRecord>& replayed);
+                             const std::vector<schema::AttemptRecord>& replayed, double time_tolerance_s = 1e-9);
+
+// A replay in a window clicks on the real clock: its click times may trail the
+// recording by the input thread's wake-up delay (20 ms allows a loaded machine).
+constexpr double kWindowReplayToleranceS = 0.020;
+
 }  // namespace plm::experiment

@@ -29,7 +29,7 @@ plm::experiment::WindowHooks window_hooks() {
     return w;
   };
   h.run_session = [options](const WindowRequest& r, const plm::StimulusSet& set, const StudyConfig& c,
-                            TrialScheduler& s, SimulatedObserver* o,
+                            TrialScheduler& s, Responder* o,
                             const std::function<void(const DisplayReport&)>& ready, const std::atomic<bool>& stop) {
     return run_windowed_session(options(r), set, c, s, o, [&](const DisplayInfo& d) {
       ready(DisplayReport{d.gl_vendor, d.gl_renderer, d.width, d.height, d.refresh_hz});

@@ -168,7 +168,7 @@ struct Session {
   const StimulusSet& set;
   const StudyConfig& config;
   TrialScheduler& scheduler;
-  SimulatedObserver* observer;
+  Responder* responder;  // null: a person answers
   const WindowOptions& options;
   GLFWwindow* window = nullptr;
   Clock::time_point origin;
@@ -178,14 +178,14 @@ struct Session {
   std::optional<InputError> render_error;  // written by the render thread before render_done
   double nominal_hz = 60;
 
-  Session(const StimulusSet& s, const StudyConfig& c, TrialScheduler& t, SimulatedObserver* o,
-          const WindowOptions& w)
-      : set(s), config(c), scheduler(t), observer(o), options(w) {}
+  Session(const StimulusSet& s, const StudyConfig& c, TrialScheduler& t, Responder* r, const WindowOptions& w)
+      : set(s), config(c), scheduler(t), responder(r), options(w) {}
   // Session clock: monotonic seconds since the session's origin.
   double now() const { return std::chrono::duration<double>(Clock::now() - origin).count(); }
 };
 
 using AttemptKey = std::tuple<bool, int, int>;  // practice, trial, attempt
+constexpr double kReplayPauseS = 1.0;  // how long a replayed pause lasts (as headless)
 AttemptKey key_of(const ScreenState& s) { return {s.practice, s.trial, s.attempt}; }
 
 // One click at window coordinates (x, y) taken at time t: the single input
@@ -327,7 +327,7 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
           // The end screen stays until a key or click, or a few seconds.
           const double now = S.now();
           if (finished_at < 0) finished_at = now;
-          if (now - finished_at > (S.observer ? 1.0 : 10.0)) break;
+          if (now - finished_at > (S.responder ? 1.0 : 10.0)) break;
           s.kind = ScreenKind::end;
           s.text = S.config.texts.end;
         }
@@ -383,23 +383,44 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
   glfwPostEmptyEvent();
 }
 
-// Synthetic clicks of a simulated observer, due at session times.
-struct SyntheticClick {
+// Synthetic input of a responder (simulated observer, replay), due at
+// session times: a click, or a key of the pause overlay.
+struct SyntheticInput {
+  enum Action { click, pause, resume, abort } action = click;
   double due_s;
-  int position;  // 0..3; -1 = window centre (instruction / end screens)
+  int position;  // click: 0..3; -1 = window centre (instruction / end screens)
   AttemptKey key;
-  ScreenKind kind;
+  ScreenKind kind;  // the screen it is meant for; dropped on any other
+  InputMethod method = InputMethod::simulated;
 };
+
+// A responder's answer to one trial attempt as the input that makes it.
+void plan_response(const Response& r, const ScreenState& s, double pause_s, std::vector<SyntheticInput>& out) {
+  const double onset = *s.onset_s;
+  using A = SyntheticInput;
+  switch (r.kind) {
+    case Response::answer:
+      out.push_back({A::click, onset + r.first_click_s, r.first, key_of(s), ScreenKind::trial, r.method});
+      out.push_back({A::click, onset + r.second_click_s, r.second, key_of(s), ScreenKind::trial, r.method});
+      break;
+    case Response::pause:
+      out.push_back({A::pause, onset + r.first_click_s, -1, key_of(s), ScreenKind::trial});
+      out.push_back({A::resume, onset + r.first_click_s + pause_s, -1, key_of(s), ScreenKind::paused});
+      break;
+    case Response::abort: out.push_back({A::abort, onset + r.first_click_s, -1, key_of(s), ScreenKind::trial}); break;
+    case Response::timeout: break;
+  }
+}
 
 }  // namespace
 
 Result<int> run_windowed_session(const WindowOptions& options, const StimulusSet& set, const StudyConfig& config,
-                                 TrialScheduler& scheduler, SimulatedObserver* observer,
+                                 TrialScheduler& scheduler, Responder* responder,
                                  const std::function<void(const DisplayInfo&)>& on_display_ready,
                                  const std::atomic<bool>& stop_requested) {
   GlfwLibrary glfw;
   if (!glfw.ok) return display_error("cannot initialise GLFW (is a display available?)");
-  Session S(set, config, scheduler, observer, options);
+  Session S(set, config, scheduler, responder, options);
   auto win = open_window(options, "plm-experiment", &S.nominal_hz);
   if (!win) return win.error();
   S.window = *win;
@@ -415,34 +436,30 @@ Result<int> run_windowed_session(const WindowOptions& options, const StimulusSet
   S.origin = options.clock_origin ? *options.clock_origin : Clock::now();
 
   std::thread renderer(render_thread, std::ref(S), std::cref(on_display_ready));
-  std::vector<SyntheticClick> pending;
+  std::vector<SyntheticInput> pending;
   std::optional<AttemptKey> answered_key;
   ScreenKind planned_kind = ScreenKind::end;
   double planned_entered = -1;
   bool signalled = false;
   while (!S.render_done) {
     double timeout = 0.25;
-    if (observer && S.started) {
+    if (responder && S.started) {
       ScreenState s;
       {
         std::lock_guard<std::mutex> lock(S.mutex);
         s = S.scheduler.screen();
         if (S.scheduler.finished()) s.kind = ScreenKind::end;
       }
-      // Plan the observer's clicks once per screen (per attempt on trials).
+      // Plan the responder's input once per screen (per attempt on trials).
       if (s.kind == ScreenKind::trial && s.onset_s && answered_key != key_of(s)) {
         answered_key = key_of(s);
-        const ObserverResponse r = observer->respond(s.walkers, config.time_limit_s);
-        if (!r.timeout) {
-          pending.push_back({*s.onset_s + r.first_click_s, r.first, key_of(s), ScreenKind::trial});
-          pending.push_back({*s.onset_s + r.second_click_s, r.second, key_of(s), ScreenKind::trial});
-        }
+        plan_response(responder->respond(s, config.time_limit_s), s, kReplayPauseS, pending);
       } else if ((s.kind == ScreenKind::instructions || s.kind == ScreenKind::end) &&
                  (planned_kind != s.kind || planned_entered != s.entered_s)) {
         // Reading the instructions / end text takes the observer half a second.
         planned_kind = s.kind, planned_entered = s.entered_s;
         const double from = s.kind == ScreenKind::end ? S.now() : s.entered_s;
-        pending.push_back({from + 0.5, -1, key_of(s), s.kind});
+        pending.push_back({SyntheticInput::click, from + 0.5, -1, key_of(s), s.kind});
       }
       for (const auto& c : pending) timeout = std::min(timeout, c.due_s - S.now());
     }
@@ -458,13 +475,13 @@ Result<int> run_windowed_session(const WindowOptions& options, const StimulusSet
       }
       S.exit_requested = true;
     }
-    // Fire the synthetic clicks that are due, through the mouse's path.
+    // Fire the synthetic input that is due, through the mouse's and keys' paths.
     for (size_t i = 0; i < pending.size();) {
       if (pending[i].due_s > S.now()) {
         ++i;
         continue;
       }
-      const SyntheticClick c = pending[i];
+      const SyntheticInput c = pending[i];
       pending.erase(pending.begin() + long(i));
       ScreenState s;
       {
@@ -472,14 +489,25 @@ Result<int> run_windowed_session(const WindowOptions& options, const StimulusSet
         s = S.scheduler.screen();
         if (S.scheduler.finished()) s.kind = ScreenKind::end;
       }
-      // A click planned for an attempt that already ended (time limit) is dropped.
+      // Input planned for an attempt that already ended (time limit) is dropped.
       if (s.kind != c.kind || (c.kind == ScreenKind::trial && key_of(s) != c.key)) continue;
+      if (c.action != SyntheticInput::click) {
+        const double t = S.now();
+        if (c.action == SyntheticInput::pause) handle_key(S, GLFW_KEY_ESCAPE, t);
+        if (c.action == SyntheticInput::resume) handle_key(S, GLFW_KEY_C, t);
+        if (c.action == SyntheticInput::abort) {
+          std::lock_guard<std::mutex> lock(S.mutex);
+          S.scheduler.abort(t, "replay: the recorded session ended here");
+          S.exit_requested = true;
+        }
+        continue;
+      }
       int w = 0, h = 0;
       glfwGetWindowSize(S.window, &w, &h);
       const auto xy = c.position >= 0 ? quadrant_centre(c.position, w, h) : std::array<double, 2>{w / 2.0, h / 2.0};
       const double t = S.now();
       if (options.on_click_logged) options.on_click_logged(t);
-      handle_click(S, xy[0], xy[1], t, InputMethod::simulated);
+      handle_click(S, xy[0], xy[1], t, c.method);
     }
   }
   renderer.join();

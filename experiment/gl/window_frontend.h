@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "experiment/observer.h"
+#include "experiment/responder.h"
 #include "experiment/study_config.h"
 #include "experiment/trial_scheduler.h"
 #include "stimuli/result.h"
@@ -42,15 +42,16 @@ struct DisplayInfo {
 // Runs a whole session in a real window (GLFW, OpenGL 3.3 core, vsync on),
 // from scheduler.start() until the scheduler finishes (completed or aborted:
 // quit from the pause overlay, window closed, stop_requested). Poses are
-// sampled at the predicted display time of each frame. `observer` null: a
-// person answers; otherwise the observer answers through synthetic clicks at
-// the chosen quadrants' centres, through the same input path as the mouse.
+// sampled at the predicted display time of each frame. `responder` null: a
+// person answers; otherwise it (a simulated observer, a replay) answers
+// through synthetic clicks at the chosen quadrants' centres and the pause
+// keys, through the same input path as the mouse and keyboard.
 // `on_display_ready` is called once, from the render thread, after the
 // refresh rate is measured and before scheduler.start(). Returns exit code 0
 // (the session's status is the scheduler's); an error when no window or
 // context can be created or the set lacks a planned walker.
 Result<int> run_windowed_session(const WindowOptions&, const StimulusSet&, const StudyConfig&, TrialScheduler&,
-                                 SimulatedObserver* observer /* nullable: a person */,
+                                 Responder* responder /* nullable: a person */,
                                  const std::function<void(const DisplayInfo&)>& on_display_ready,
                                  const std::atomic<bool>& stop_requested);
 

@@ -9,7 +9,7 @@ target_link_libraries(e2e_tests PRIVATE plm_test_common ${PLM_E2E_LIBS})
 gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e TIMEOUT 600)
 
 add_executable(e2e_gui_tests gui_smoke_test.cpp)
-target_link_libraries(e2e_gui_tests PRIVATE plm_test_common)
+target_link_libraries(e2e_gui_tests PRIVATE plm_test_common plm_schema)
 gtest_discover_tests(e2e_gui_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "e2e;gui" RESOURCE_LOCK x_display TIMEOUT 300)
 
 # The executables must be built before these tests run.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "e2e_util.h"
+#include "schema/session_db.h"
 
 namespace plm::e2e {
 namespace {
@@ -27,6 +28,37 @@ TEST(GuiSmoke, WindowedSimulatedSessionCompletesAndAnalyses) {
   EXPECT_NE(csv.find("simulated"), std::string::npos);
   ASSERT_RAN(run(q(tool("plm-analyze")) + " G1.sqlite --out results", dir));
   EXPECT_TRUE(fs::exists(dir / "results/matrix.json"));
+}
+
+// A recorded session re-rendered in a window: the replay answers with the
+// recorded choices at the recorded times and must log the same trials.
+TEST(GuiSmoke, WindowedReplayReproducesARecordedSession) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no DISPLAY (run under xvfb-run)";
+  ScratchDir scratch("gui-replay");
+  const fs::path dir = scratch.path();
+  ASSERT_RAN(run(q(tool("plm-experiment")) + " --participant R1 --db R1.sqlite --headless --config " +
+                     q(kData + "/short-study.json") + " --simulate " +
+                     q(kObservers + "/default21-style-observer.json") + " --seed 9",
+                 dir));
+  const auto r = run(q(tool("plm-experiment")) + " --db again.sqlite --replay R1.sqlite", dir);
+  ASSERT_RAN(r);
+  EXPECT_NE(r.out.find("replay matches R1.sqlite"), std::string::npos) << r.out;
+  // It was drawn in a window, and holds the recorded answers.
+  auto recorded = schema::SessionDb::open_read_only((dir / "R1.sqlite").string());
+  auto replayed = schema::SessionDb::open_read_only((dir / "again.sqlite").string());
+  ASSERT_TRUE(recorded && replayed);
+  EXPECT_EQ(replayed->session()->mode, "replay");
+  EXPECT_FALSE(replayed->session()->gl_renderer.empty());
+  const auto a = *recorded->attempts(), b = *replayed->attempts();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].chosen_1, b[i].chosen_1);
+    EXPECT_EQ(a[i].chosen_2, b[i].chosen_2);
+    if (a[i].second_click_s) {
+      EXPECT_NEAR(*a[i].second_click_s, *b[i].second_click_s, 0.02);
+    }
+    EXPECT_GT(b[i].frames_drawn, 0);
+  }
 }
 
 }  // namespace

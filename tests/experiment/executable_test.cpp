@@ -284,7 +284,7 @@ TEST(PlmExperiment, ReplayGivesTheSameTrials) {
   TempDir t;
   std::string obs = observer(t, 0.1, 8);
   ASSERT_EQ(run(t, {"--participant", "R", "--db", t.file("orig.sqlite"), "--headless", "--simulate", obs}).code, 0);
-  Exec r = run(t, {"--db", t.file("replay.sqlite"), "--replay", t.file("orig.sqlite")});
+  Exec r = run(t, {"--db", t.file("replay.sqlite"), "--headless", "--replay", t.file("orig.sqlite")});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("replay matches"), std::string::npos);
   auto a = SessionDb::open_read_only(t.file("orig.sqlite"));
@@ -303,6 +303,32 @@ TEST(PlmExperiment, ReplayGivesTheSameTrials) {
       EXPECT_NEAR(*x[i].second_click_s, *y[i].second_click_s, 1e-9);
     }
   }
+}
+
+// The replay check itself: equal lists pass; a changed choice, screen or
+// click time is reported, click times within the tolerance only when asked.
+TEST(PlmExperiment, CompareAttemptsNamesTheFirstDifference) {
+  TempDir t;
+  std::string obs = observer(t, 0.1, 8);
+  ASSERT_EQ(run(t, {"--participant", "C", "--db", t.file("c.sqlite"), "--headless", "--simulate", obs}).code, 0);
+  const auto a = *SessionDb::open_read_only(t.file("c.sqlite"))->attempts();
+  ASSERT_GT(a.size(), 3u);
+  using plm::experiment::compare_attempts;
+  EXPECT_EQ(compare_attempts(a, a), "");
+  auto late = a;
+  size_t k = 0;
+  while (!late[k].second_click_s) ++k;
+  *late[k].second_click_s += 0.015;
+  EXPECT_NE(compare_attempts(a, late).find("different click times"), std::string::npos);
+  EXPECT_EQ(compare_attempts(a, late, plm::experiment::kWindowReplayToleranceS), "");
+  *late[k].second_click_s += 0.015;  // 30 ms late: beyond the window tolerance
+  EXPECT_NE(compare_attempts(a, late, plm::experiment::kWindowReplayToleranceS), "");
+  auto other = a;
+  std::swap(other[k].chosen_1, other[k].walkers[0] == other[k].chosen_1 ? other[k].walkers[1] : other[k].walkers[0]);
+  EXPECT_NE(compare_attempts(a, other).find("different"), std::string::npos);
+  auto fewer = a;
+  fewer.pop_back();
+  EXPECT_NE(compare_attempts(a, fewer).find("replayed"), std::string::npos);
 }
 
 TEST(PlmExperiment, WriteConfigWritesLoadableDefaultsAndRefusesToOverwrite) {
@@ -412,7 +438,7 @@ TEST(PlmExperiment, BadInputsExitTwoWithOneLineAndTouchNothing) {
     EXPECT_EQ(slurp(corrupt), "SQLite format 3 but not really, just text\n");
   }
   // A replay source that is not a session database.
-  Exec rp = run(t, {"--db", db, "--replay", text_set});
+  Exec rp = run(t, {"--db", db, "--headless", "--replay", text_set});
   EXPECT_EQ(rp.code, 2) << rp.err;
   EXPECT_EQ(lines(rp.err), 1) << rp.err;
   EXPECT_FALSE(fs::exists(db));

@@ -64,6 +64,7 @@ struct Study {
   MemoryLog log;
   std::unique_ptr<TrialScheduler> scheduler;
   std::unique_ptr<SimulatedObserver> observer;
+  std::unique_ptr<ObserverResponder> responder;
 
   explicit Study(int trials) {
     config.trials = trials;
@@ -78,6 +79,7 @@ struct Study {
     oc.timeout_rate = 0;
     oc.seed = 3;
     observer = std::make_unique<SimulatedObserver>(*SimulatedObserver::create(oc, set, 1));
+    responder = std::make_unique<ObserverResponder>(*observer);
   }
 };
 
@@ -95,7 +97,7 @@ TEST(GlWindow, SimulatedObserverClicksThroughStudyAndScreenshotsShowMannequinsAn
   DisplayInfo shown;
   int display_calls = 0;
   std::atomic<bool> stop{false};
-  auto rc = run_windowed_session(wo, st.set, st.config, *st.scheduler, st.observer.get(),
+  auto rc = run_windowed_session(wo, st.set, st.config, *st.scheduler, st.responder.get(),
                                  [&](const DisplayInfo& d) { shown = d, ++display_calls; }, stop);
   ASSERT_TRUE(rc.ok()) << rc.error().to_string();
   EXPECT_EQ(*rc, 0);
