@@ -51,6 +51,10 @@ class DifferenceBank {
 
  private:
   void raw_block(int pair, std::vector<double>& x) const;  // [φ][k][i] differences of one pair
+  // Positions and velocities without stored x: distances straight from the
+  // points, phase by phase, vectorised over samples.
+  std::vector<PhaseGroupTable> tables_from_points(const std::vector<ShapeSpec>& shapes,
+                                                  const std::vector<std::vector<int>>& phases) const;
 
   const std::vector<WalkerFeatures>& walkers_;
   std::vector<std::pair<int, int>> pairs_;
@@ -60,6 +64,9 @@ class DifferenceBank {
   int samples_ = 0;
   int joints_ = 0;
   std::vector<float> x_;
+  // Per walker, the component's points as float [k][xyz][2N]: samples twice
+  // over, so sample i + φ of b is contiguous for every phase φ.
+  std::vector<std::vector<float>> points_;
 };
 
 }  // namespace plm

@@ -7,6 +7,7 @@
 #include <random>
 #include <unordered_set>
 
+#include "metric/candidate_phases.h"
 #include "metric/nnls.h"
 #include "metric/parallel.h"
 
@@ -16,26 +17,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-// Aligns every used pair under w: phase[p] = argmin_φ P[p][φ]·w. Returns a hash of the alignment.
-uint64_t align(const PhaseGroupTable& P, const std::vector<int>& rows, const std::vector<double>& w,
-               std::vector<int>& phase) {
-  const int G = P.groups;
-  uint64_t h = 1469598103934665603ull;
-  const Eigen::Map<const Eigen::VectorXd> wv(w.data(), G);
-  Eigen::VectorXd s(P.phases);
-  for (int p : rows) {
-    // All phases at once: a (phases × G) by G product.
-    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> M(P.row(p, 0),
-                                                                                                    P.phases, G);
-    s.noalias() = M * wv;
-    Eigen::Index at = 0;
-    s.minCoeff(&at);
-    phase[p] = static_cast<int>(at);
-    h = (h ^ static_cast<uint64_t>(at + 1)) * 1099511628211ull;
-  }
-  return h;
-}
 
 // Σ residual² of c + P[p][phase[p]]·w against target over rows.
 double sse_at(const PhaseGroupTable& P, const std::vector<int>& rows, const std::vector<int>& phase,
@@ -95,12 +76,13 @@ struct Best {
 
 // Projected gradient descent (the paper's method) on (w, c) with Armijo backtracking;
 // the alignment is recomputed at every evaluation (the objective is piecewise smooth).
-void gd_start(const PhaseGroupTable& P, const std::vector<int>& rows, const std::vector<double>& target,
-              std::vector<double> w, const FitOptions& o, const std::vector<double>& col_scale, Best& best) {
+void gd_start(const PhaseGroupTable& P, const CandidatePhases& C, const std::vector<int>& rows,
+              const std::vector<double>& target, std::vector<double> w, const FitOptions& o,
+              const std::vector<double>& col_scale, Best& best) {
   const int G = P.groups;
   std::vector<int> phase(P.pairs, 0);
   // Fit a global scale and c to the starting direction so the descent starts near the data.
-  align(P, rows, w, phase);
+  align(C, rows, w, phase);
   {
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     for (int p : rows) {
@@ -115,13 +97,13 @@ void gd_start(const PhaseGroupTable& P, const std::vector<int>& rows, const std:
     for (double& x : w) x *= alpha;
   }
   auto objective = [&](const std::vector<double>& ww, double cc) {
-    align(P, rows, ww, phase);
+    align(C, rows, ww, phase);
     return sse_at(P, rows, phase, ww, cc, target);
   };
   double c = 0.0;
   {
     double s = 0;
-    align(P, rows, w, phase);
+    align(C, rows, w, phase);
     for (int p : rows) {
       const double* r = P.row(p, phase[p]);
       double d = 0;
@@ -160,7 +142,7 @@ void gd_start(const PhaseGroupTable& P, const std::vector<int>& rows, const std:
     }
     if (!improved) break;
   }
-  align(P, rows, w, phase);
+  align(C, rows, w, phase);
   best.offer(w, c, phase, sse_at(P, rows, phase, w, c, target));
 }
 
@@ -203,9 +185,10 @@ FitResult fit_weights(const PhaseGroupTable& P, const std::vector<double>& targe
       col_scale[g] = std::sqrt(s / rows.size()) + 1e-12;
     }
   }
+  const CandidatePhases candidates = candidate_phases(P, threads);
   parallel_for(static_cast<int>(starts.size()), threads, [&](int s, int t) {
     if (o.method == FitMethod::gd) {
-      gd_start(P, rows, target, starts[s], o, col_scale, best);
+      gd_start(P, candidates, rows, target, starts[s], o, col_scale, best);
       return;
     }
     std::vector<double> w = starts[s];
@@ -216,7 +199,7 @@ FitResult fit_weights(const PhaseGroupTable& P, const std::vector<double>& targe
     int solves = 0, stale = 0;
     double start_best = std::numeric_limits<double>::infinity();
     auto t0 = Clock::now();
-    uint64_t h = align(P, rows, w, phase);
+    uint64_t h = align(candidates, rows, w, phase);
     ta += since(t0);
     // Alternate: the alignment fixes a linear problem; its solution moves the alignment.
     // A start that reaches an alignment this worker has seen continues a known path: stop.
@@ -227,7 +210,7 @@ FitResult fit_weights(const PhaseGroupTable& P, const std::vector<double>& targe
       tn += since(t0);
       ++solves;
       t0 = Clock::now();
-      const uint64_t h2 = align(P, rows, w, phase);
+      const uint64_t h2 = align(candidates, rows, w, phase);
       ta += since(t0);
       const double sse = sse_at(P, rows, phase, w, c, target);
       best.offer(w, c, phase, sse);

@@ -1,6 +1,8 @@
 // Speed of the fit (Google Benchmark; run by scripts/bench).
 //   BM_Table21       the whole table on default21 (N = 100, 1000 starts, outer searches)
-//   BM_OneCellScale  precomputation + one cell's fit for W synthetic walkers (W = 200: 19,900 pairs)
+//   BM_OneCellScale  precomputation + one cell's fit for W procedural walkers (W = 200: 19,900 pairs)
+//   BM_OneCellScaleUncoordinated  the same for synthetic walkers whose joints swing on independent
+//                    phases (the worst case for the fit's phase pruning)
 //   BM_Samples       the same for 50 walkers at several N (how time grows with samples per cycle)
 // Counters say where the time goes: precompute, outer-search tables, align, nnls, cv.
 #include <benchmark/benchmark.h>
@@ -52,9 +54,34 @@ void run_table(benchmark::State& state, bool cv) {
 void BM_Table21(benchmark::State& state) { run_table(state, false); }
 void BM_Table21WithCvAndBootstrap(benchmark::State& state) { run_table(state, true); }
 
-void one_cell(benchmark::State& state, int W, int N) {
+// W procedural walkers (default21's generator, drawn from successive seeds):
+// coordinated gaits, as real walks are.
+std::vector<plm::WalkerFeatures> procedural_features(int W, int N) {
+  std::vector<plm::GaitStyle> styles;
+  for (uint64_t seed = 1; static_cast<int>(styles.size()) < W; ++seed)
+    for (const auto& d : plm::default21_styles(seed))
+      if (static_cast<int>(styles.size()) < W) styles.push_back(d.style);
+  std::vector<plm::WalkerFeatures> f(W);
+  plm::parallel_for(W, 2, [&](int i, int) {
+    plm::Walker w;
+    w.id = "P" + std::to_string(i);
+    w.loop = plm::generate_gait_loop(styles[i], 120.0);
+    w.period = w.loop.frame_count() / w.loop.frame_rate;
+    f[i] = plm::compute_features(w, N);
+  });
+  return f;
+}
+
+// Synthetic walkers: every joint on its own random phase (no coordination),
+// the worst case for phase pruning.
+std::vector<plm::WalkerFeatures> synthetic_features(int W, int N) {
   std::vector<plm::WalkerFeatures> f(W);
   plm::parallel_for(W, 2, [&](int i, int) { f[i] = plm::compute_features(plm::testing::synthetic_walker(i), N); });
+  return f;
+}
+
+void one_cell(benchmark::State& state, int W, int N, bool walking = true) {
+  const std::vector<plm::WalkerFeatures> f = walking ? procedural_features(W, N) : synthetic_features(W, N);
   std::vector<std::pair<int, int>> pairs;
   std::vector<double> target;
   for (int a = 0; a < W; ++a)
@@ -73,6 +100,9 @@ void one_cell(benchmark::State& state, int W, int N) {
 }
 
 void BM_OneCellScale(benchmark::State& state) { one_cell(state, static_cast<int>(state.range(0)), 100); }
+void BM_OneCellScaleUncoordinated(benchmark::State& state) {
+  one_cell(state, static_cast<int>(state.range(0)), 100, false);
+}
 void BM_Samples(benchmark::State& state) { one_cell(state, 50, static_cast<int>(state.range(0))); }
 
 }  // namespace
@@ -80,5 +110,6 @@ void BM_Samples(benchmark::State& state) { one_cell(state, 50, static_cast<int>(
 BENCHMARK(BM_Table21)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_Table21WithCvAndBootstrap)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_OneCellScale)->Arg(21)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_OneCellScaleUncoordinated)->Arg(100)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_Samples)->Arg(25)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK_MAIN();
