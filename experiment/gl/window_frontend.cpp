@@ -356,6 +356,10 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
             shots.capture(S.options.screenshot_dir, std::string(to_string(s.kind)) + ".png", w, h);
           }
         }
+        // The driver may have asked the X server about the window while drawing
+        // (reading input events into Xlib's queue, see below): wake the input
+        // thread before waiting for the swap slot, not only after the swap.
+        glfwPostEmptyEvent();
         if (!rm.vsync_effective) pacer.wait();
         glfwSwapBuffers(S.window);
         const double t = S.now();
