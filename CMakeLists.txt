@@ -35,6 +35,7 @@ if(PLM_BUILD_GUI)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(GLFW3 REQUIRED IMPORTED_TARGET glfw3)
   pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+  pkg_check_modules(X11 REQUIRED IMPORTED_TARGET x11)  # the render thread's own X connection
 endif()
 
 # Version string recorded in session databases and metric files.

@@ -24,7 +24,7 @@ if(PLM_BUILD_GUI AND PLM_EXPERIMENT_GL_SOURCES)
     $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
   target_include_directories(plm_experiment_gl PRIVATE ${STB_INCLUDE_DIR})
   target_link_libraries(plm_experiment_gl
-    PUBLIC plm_experiment PkgConfig::GLFW3 PkgConfig::EPOXY Threads::Threads
+    PUBLIC plm_experiment PkgConfig::GLFW3 PkgConfig::EPOXY PkgConfig::X11 Threads::Threads
     PRIVATE plm_version)
 endif()
 

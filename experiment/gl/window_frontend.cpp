@@ -1,5 +1,7 @@
 #include "experiment/gl/window_frontend.h"
 
+#include "experiment/gl/render_context.h"
+
 #include <epoxy/gl.h>
 // GLFW after epoxy: epoxy provides the GL declarations.
 #include <GLFW/glfw3.h>
@@ -117,12 +119,13 @@ struct RefreshMeasure {
   bool vsync_effective = true;
 };
 
-RefreshMeasure measure_refresh(GLFWwindow* win, ScreenPainter& painter, int fb_w, int fb_h, double nominal_hz) {
+RefreshMeasure measure_refresh(RenderContext& context, ScreenPainter& painter, int fb_w, int fb_h,
+                               double nominal_hz) {
   // ~30 intervals after a few warm-up swaps (the first ones include driver setup).
   std::vector<double> t;
   for (int i = 0; i < 36; ++i) {
     painter.clear(fb_w, fb_h);
-    glfwSwapBuffers(win);
+    context.swap();
     t.push_back(std::chrono::duration<double>(Clock::now().time_since_epoch()).count());
   }
   std::vector<double> d;
@@ -276,8 +279,8 @@ void on_framebuffer_size(GLFWwindow* w, int width, int height) {
 // The render thread: owns the GL context, draws each frame for its predicted
 // display time, swaps, and reports the swap to the scheduler at once.
 void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on_display_ready) {
-  glfwMakeContextCurrent(S.window);
-  glfwSwapInterval(1);
+  std::unique_ptr<RenderContext> context = RenderContext::create(S.window);
+  context->set_swap_interval(1);
   {
     ScreenPainter painter;
     if (auto init = painter.init(S.config); !init) {
@@ -287,9 +290,10 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
       info.gl_vendor = reinterpret_cast<const char*>(glGetString(GL_VENDOR));
       info.gl_renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
       info.width = S.fb_w, info.height = S.fb_h;
-      const RefreshMeasure rm = measure_refresh(S.window, painter, S.fb_w, S.fb_h, S.nominal_hz);
+      const RefreshMeasure rm = measure_refresh(*context, painter, S.fb_w, S.fb_h, S.nominal_hz);
       info.refresh_hz = 1.0 / rm.period_s;
       info.vsync_effective = rm.vsync_effective;
+      info.render_context = context->kind();
       if (!rm.vsync_effective)
         std::fprintf(stderr, "warning: buffer swaps do not wait for the display refresh (vsync not in effect); "
                              "pacing frames at %.1f Hz in software\n", info.refresh_hz);
@@ -361,7 +365,7 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
         // thread before waiting for the swap slot, not only after the swap.
         glfwPostEmptyEvent();
         if (!rm.vsync_effective) pacer.wait();
-        glfwSwapBuffers(S.window);
+        context->swap();
         const double t = S.now();
         {
           std::lock_guard<std::mutex> lock(S.mutex);
@@ -382,7 +386,8 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
       if (!S.scheduler.finished()) S.scheduler.abort(S.now(), S.stop_seen ? "signal" : "exit");
     }
   }  // painter's GL objects go while the context is current
-  glfwMakeContextCurrent(nullptr);
+  context->release();
+  context.reset();
   S.render_done = true;
   glfwPostEmptyEvent();
 }

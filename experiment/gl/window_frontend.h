@@ -37,6 +37,7 @@ struct DisplayInfo {
   int width = 0, height = 0;  // framebuffer, pixels
   double refresh_hz = 0;      // measured: median of ~30 swap intervals
   bool vsync_effective = true;  // false: swaps did not wait for a refresh (frames are paced in software)
+  std::string render_context;   // "own X connection" or "GLFW context" (render_context.h)
 };
 
 // Runs a whole session in a real window (GLFW, OpenGL 3.3 core, vsync on),

@@ -152,6 +152,27 @@ TEST(GlWindow, SimulatedObserverClicksThroughStudyAndScreenshotsShowMannequinsAn
   EXPECT_LT(count_differing(fix, 0.3, 0.7, 0.4, 0.6, bg), 0.5 * (0.4 * 960) * (0.2 * 540));
 }
 
+// The render thread draws on its own X connection; the GLFW-context fallback
+// (forced here as PLM_RENDER_CONNECTION=shared does) runs a study just as well.
+TEST(GlWindow, BothRenderContextsRunAStudy) {
+  if (!have_display()) GTEST_SKIP() << "no DISPLAY: run the gui tests under xvfb-run";
+  for (const char* choice : {"", "shared"}) {
+    if (*choice) setenv("PLM_RENDER_CONNECTION", choice, 1);
+    Study st(2);
+    WindowOptions wo;
+    wo.width = 640, wo.height = 360;
+    std::atomic<bool> stop{false};
+    DisplayInfo shown;
+    auto rc = run_windowed_session(wo, st.set, st.config, *st.scheduler, st.responder.get(),
+                                   [&](const DisplayInfo& d) { shown = d; }, stop);
+    unsetenv("PLM_RENDER_CONNECTION");
+    ASSERT_TRUE(rc.ok()) << rc.error().to_string();
+    EXPECT_EQ(shown.render_context, *choice ? "GLFW context" : "own X connection");
+    EXPECT_EQ(st.scheduler->final_status(), plm::schema::SessionStatus::completed);
+    for (const auto& a : st.log.attempts) EXPECT_GT(a.frames_drawn, 5);
+  }
+}
+
 TEST(GlWindow, StopRequestAbortsTheSession) {
   if (!have_display()) GTEST_SKIP() << "no DISPLAY: run the gui tests under xvfb-run";
   Study st(3);

@@ -1,0 +1,31 @@
+#pragma once
+// The OpenGL context the render thread draws the session window with.
+//
+// On X11 it lives on the render thread's own connection to the X server (a
+// GLX context made current on the GLFW window by its id), so the driver's
+// round trips while drawing and swapping never touch the connection the input
+// thread reads events from: no input event is read into the wrong queue or
+// waits behind a swap. Elsewhere, or when no matching GLX configuration
+// exists, it falls back to the window's own GLFW context.
+#include <memory>
+#include <string>
+
+struct GLFWwindow;
+
+namespace plm::experiment {
+
+class RenderContext {
+ public:
+  // Call on the thread that will render. Never fails: falls back to GLFW.
+  static std::unique_ptr<RenderContext> create(GLFWwindow* window);
+  virtual ~RenderContext() = default;
+
+  virtual void swap() = 0;
+  virtual void set_swap_interval(int interval) = 0;
+  // Makes no context current on this thread (before destruction).
+  virtual void release() = 0;
+  // "own X connection" or "GLFW context": recorded in the session's notes.
+  virtual std::string kind() const = 0;
+};
+
+}  // namespace plm::experiment
