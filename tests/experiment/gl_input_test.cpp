@@ -71,6 +71,67 @@ struct XTest {
 // Enough clicks for a p90; `--gtest_repeat` or a larger count for a p99.
 const int kClicks = std::getenv("PLM_INPUT_CLICKS") ? std::atoi(std::getenv("PLM_INPUT_CLICKS")) : 40;
 
+// The X server's own time of each button press, from XInput2 raw events on a
+// connection of its own (libXi, loaded at run time; layouts are Xlib's ABI).
+// Server time is milliseconds of the monotonic clock steady_clock also reads,
+// truncated: logged − server time bounds the delivery + front-end delay from
+// above, within about a millisecond.
+struct RawPressClock {
+  struct Cookie { int type; unsigned long serial; int send_event; void* display; int extension, evtype; unsigned cookie; void* data; };
+  union Event { int type; Cookie xcookie; long pad[24]; };
+  struct RawPrefix { int type; unsigned long serial; int send_event; void* display; int extension, evtype; unsigned long time; };
+  struct Mask { int deviceid; int mask_len; unsigned char* mask; };
+  static constexpr int kGenericEvent = 35, kRawButtonPress = 15, kAllMasterDevices = 1;
+
+  void* display = nullptr;
+  int opcode = 0;
+  int (*next_event)(void*, Event*) = nullptr;
+  int (*get_data)(void*, Cookie*) = nullptr;
+  void (*free_data)(void*, Cookie*) = nullptr;
+  int (*close_display)(void*) = nullptr;
+
+  bool load(void* x11) {
+    void* xi = dlopen("libXi.so.6", RTLD_NOW);
+    if (!x11 || !xi) return false;
+    auto open = reinterpret_cast<void* (*)(const char*)>(dlsym(x11, "XOpenDisplay"));
+    auto query_ext = reinterpret_cast<int (*)(void*, const char*, int*, int*, int*)>(dlsym(x11, "XQueryExtension"));
+    auto root = reinterpret_cast<unsigned long (*)(void*)>(dlsym(x11, "XDefaultRootWindow"));
+    auto sync = reinterpret_cast<int (*)(void*, int)>(dlsym(x11, "XSync"));
+    auto version = reinterpret_cast<int (*)(void*, int*, int*)>(dlsym(xi, "XIQueryVersion"));
+    auto select = reinterpret_cast<int (*)(void*, unsigned long, Mask*, int)>(dlsym(xi, "XISelectEvents"));
+    next_event = reinterpret_cast<decltype(next_event)>(dlsym(x11, "XNextEvent"));
+    get_data = reinterpret_cast<decltype(get_data)>(dlsym(x11, "XGetEventData"));
+    free_data = reinterpret_cast<decltype(free_data)>(dlsym(x11, "XFreeEventData"));
+    close_display = reinterpret_cast<decltype(close_display)>(dlsym(x11, "XCloseDisplay"));
+    if (!open || !query_ext || !root || !sync || !version || !select || !next_event || !get_data || !free_data) return false;
+    display = open(nullptr);
+    int ev = 0, err = 0, major = 2, minor = 0;
+    if (!display || !query_ext(display, "XInputExtension", &opcode, &ev, &err) || version(display, &major, &minor) != 0)
+      return false;
+    unsigned char bits[4] = {0, 0, 0, 0};
+    bits[kRawButtonPress >> 3] |= 1 << (kRawButtonPress & 7);
+    Mask m{kAllMasterDevices, 4, bits};
+    select(display, root(display), &m, 1);
+    sync(display, 0);
+    return true;
+  }
+  // Blocks until the next raw button press; its server time in seconds.
+  double next_press_s() {
+    for (;;) {
+      Event e{};
+      next_event(display, &e);
+      if (e.type != kGenericEvent || e.xcookie.extension != opcode || !get_data(display, &e.xcookie)) continue;
+      const bool press = e.xcookie.evtype == kRawButtonPress;
+      const unsigned long ms = static_cast<const RawPrefix*>(e.xcookie.data)->time;
+      free_data(display, &e.xcookie);
+      if (press) return static_cast<double>(ms) / 1000.0;
+    }
+  }
+  ~RawPressClock() {
+    if (display) close_display(display);
+  }
+};
+
 double seconds_since(Clock::time_point origin) {
   return std::chrono::duration<double>(Clock::now() - origin).count();
 }
@@ -102,7 +163,11 @@ TEST(GlInput, XTestClicksAreTimestampedOnArrivalAndEscThenQQuits) {
     logged.push_back(t);
   };
   std::atomic<bool> ready{false}, stop{false};
-  std::vector<double> injected, processed;
+  std::vector<double> injected, processed, generated;
+  RawPressClock raw;
+  const bool have_raw = raw.load(x.x11);
+  // steady_clock counts from boot like the server's monotonic milliseconds.
+  const double origin_mono_s = std::chrono::duration<double>(origin.time_since_epoch()).count();
   DisplayInfo info;
   std::thread injector([&] {
     while (!ready) std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -122,6 +187,7 @@ TEST(GlInput, XTestClicksAreTimestampedOnArrivalAndEscThenQQuits) {
       // reaches our process. Logged minus this is the front end's own delay.
       x.sync(x.display, 0);
       processed.push_back(seconds_since(origin));
+      if (have_raw) generated.push_back(raw.next_press_s() - origin_mono_s);
       std::this_thread::sleep_for(std::chrono::milliseconds(8));
       x.fake_button(x.display, 1, 0, 0);
       x.flush(x.display);
@@ -165,6 +231,18 @@ TEST(GlInput, XTestClicksAreTimestampedOnArrivalAndEscThenQQuits) {
               "  server handled -> logged (front end):    %.3f / %.3f / %.3f / %.3f\n",
               total_ms.size(), info.refresh_hz, total[0], total[1], total[2], total[3], front_end[0], front_end[1],
               front_end[2], front_end[3]);
+  if (generated.size() == logged.size()) {
+    std::vector<double> since_generated_ms;
+    for (size_t i = 0; i < logged.size(); ++i) since_generated_ms.push_back((logged[i] - generated[i]) * 1000);
+    const auto g = percentiles(since_generated_ms);
+    std::printf("  server event time -> logged (ms clock):  %.3f / %.3f / %.3f / %.3f\n", g[0], g[1], g[2], g[3]);
+    // Same clock or not: a click is never logged before the server made it,
+    // nor (on an idle test machine) a frame after.
+    EXPECT_GE(g[4], -0.001);
+    EXPECT_LT(g[0], 1000.0 / info.refresh_hz);
+  } else {
+    std::printf("  (no XInput2 raw events: server event times not measured)\n");
+  }
   EXPECT_GE(total[4], 0.0);  // no click is logged before it was made
   // Timestamping once per frame would give a median near half a frame
   // (8 ms at 60 Hz); arrival timestamps are well under that.
