@@ -2,6 +2,8 @@
 // observer completes a short study, and its database passes the analysis.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "e2e_util.h"
 #include "schema/session_db.h"
 
@@ -59,6 +61,39 @@ TEST(GuiSmoke, WindowedReplayReproducesARecordedSession) {
     }
     EXPECT_GT(b[i].frames_drawn, 0);
   }
+}
+
+// A recording interrupted mid-trial (SIGINT) and resumed holds an aborted
+// attempt; replayed in a window it becomes a pause through the pause overlay,
+// and the replay must still log the same attempts.
+TEST(GuiSmoke, WindowedReplayOfAnInterruptedSessionPausesWhereItStopped) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no DISPLAY (run under xvfb-run)";
+  ScratchDir scratch("gui-replay-pause");
+  const fs::path dir = scratch.path();
+  // Answers take 3 s: trial 1 runs from about 2.3 s (after the 2 s
+  // instructions and 0.3 s fixation) to 5.3 s; the signal at 3.8 s is mid-trial.
+  {
+    std::ofstream o(dir / "steady.json");
+    o << R"({"truth": {"kind": "style"}, "noise_sd": 0.1, "lapse_rate": 0, "rt_log_mean": 1.0986,)"
+      << R"( "rt_log_sd": 0.001, "timeout_rate": 0, "first_click_fraction": 0.5, "seed": 1})";
+  }
+  const std::string study = " --config " + q(kData + "/short-study.json") + " --simulate steady.json";
+  const auto cut = run("timeout --preserve-status -s INT 3.8 " + q(tool("plm-experiment")) +
+                           " --participant I1 --db I1.sqlite --headless --realtime --seed 3" + study,
+                       dir);
+  ASSERT_EQ(cut.exit_code, 3) << cut.out << cut.err;  // aborted, resumable
+  ASSERT_RAN(run(q(tool("plm-experiment")) + " --db I1.sqlite --headless --resume" + study, dir));
+  auto recorded = schema::SessionDb::open_read_only((dir / "I1.sqlite").string());
+  ASSERT_TRUE(recorded);
+  int aborted = 0;
+  const auto attempts = recorded->attempts();
+  ASSERT_TRUE(attempts);
+  for (const auto& a : *attempts) aborted += a.outcome == schema::Outcome::aborted;
+  ASSERT_EQ(aborted, 1) << "the signal did not land in a trial";
+
+  const auto r = run(q(tool("plm-experiment")) + " --db again.sqlite --replay I1.sqlite", dir);
+  ASSERT_RAN(r);
+  EXPECT_NE(r.out.find("replay matches I1.sqlite"), std::string::npos) << r.out;
 }
 
 }  // namespace
