@@ -52,13 +52,19 @@ uint64_t align(const CandidatePhases& C, const std::vector<int>& rows, const std
                std::vector<int>& phase) {
   const int G = C.groups;
   uint64_t h = 1469598103934665603ull;
+  // Weights are often sparse (NNLS solutions, random starts): a zero weight
+  // adds exactly nothing, so only the others are summed (in group order, as
+  // predict() sums, for the same values).
+  std::vector<int> used;
+  for (int g = 0; g < G; ++g)
+    if (w[g] != 0.0) used.push_back(g);
   for (int p : rows) {
     double best = std::numeric_limits<double>::infinity();
     int at = 0;
     for (size_t q = C.begin[p]; q < C.begin[p + 1]; ++q) {
       const double* r = C.rows.data() + q * G;
       double s = 0.0;
-      for (int g = 0; g < G; ++g) s += r[g] * w[g];
+      for (int g : used) s += r[g] * w[g];
       if (s < best) best = s, at = C.phase[q];
     }
     phase[p] = at;
