@@ -10,7 +10,11 @@ gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e TIMEOU
 
 add_executable(e2e_gui_tests gui_smoke_test.cpp)
 target_link_libraries(e2e_gui_tests PRIVATE plm_test_common plm_schema)
-gtest_discover_tests(e2e_gui_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "e2e;gui" RESOURCE_LOCK x_display TIMEOUT 300)
+# One label, not the list "e2e;gui": gtest_discover_tests writes PROPERTIES
+# unquoted, so a list splits into stray key/value pairs and the resource lock
+# is lost (these windows then ran beside the other GUI tests on one display).
+# "e2e_gui" still matches both `ctest -L gui` and `-L e2e` (labels are regexes).
+gtest_discover_tests(e2e_gui_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e_gui RESOURCE_LOCK x_display TIMEOUT 300)
 
 # The executables must be built before these tests run.
 foreach(tool plm-stimuli plm-experiment plm-analyze plm-fit)
