@@ -28,6 +28,7 @@ class GlfwContext : public RenderContext {
   void set_swap_interval(int i) override { glfwSwapInterval(i); }
   void release() override { glfwMakeContextCurrent(nullptr); }
   std::string kind() const override { return "GLFW context"; }
+  bool shares_input_connection() const override { return true; }
 
  private:
   GLFWwindow* window_;
@@ -51,6 +52,7 @@ class OwnConnectionContext : public RenderContext {
   }
   void release() override { glXMakeCurrent(display_, 0, nullptr); }
   std::string kind() const override { return "own X connection"; }
+  bool shares_input_connection() const override { return false; }
 
  private:
   Display* display_;

@@ -24,8 +24,11 @@ class RenderContext {
   virtual void set_swap_interval(int interval) = 0;
   // Makes no context current on this thread (before destruction).
   virtual void release() = 0;
-  // "own X connection" or "GLFW context": recorded in the session's notes.
+  // "own X connection" or "GLFW context" (DisplayInfo::render_context).
   virtual std::string kind() const = 0;
+  // True when drawing and swapping use the input thread's X connection (and
+  // may read its events into Xlib's queue).
+  virtual bool shares_input_connection() const = 0;
 };
 
 }  // namespace plm::experiment

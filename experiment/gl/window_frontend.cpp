@@ -281,6 +281,7 @@ void on_framebuffer_size(GLFWwindow* w, int width, int height) {
 void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on_display_ready) {
   std::unique_ptr<RenderContext> context = RenderContext::create(S.window);
   context->set_swap_interval(1);
+  const bool shared_connection = context->shares_input_connection();
   {
     ScreenPainter painter;
     if (auto init = painter.init(S.config); !init) {
@@ -312,6 +313,8 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
       }
       glfwPostEmptyEvent();
       double last_swap = S.now();
+      ScreenKind last_kind = ScreenKind::end;
+      bool last_onset = false;
       AttemptKey anim_key{};
       bool anim_valid = false;
       double anim_origin = 0;
@@ -360,10 +363,10 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
             shots.capture(S.options.screenshot_dir, std::string(to_string(s.kind)) + ".png", w, h);
           }
         }
-        // The driver may have asked the X server about the window while drawing
-        // (reading input events into Xlib's queue, see below): wake the input
-        // thread before waiting for the swap slot, not only after the swap.
-        glfwPostEmptyEvent();
+        // On a shared X connection the driver may have read an input event
+        // into Xlib's queue while drawing (see below): wake the input thread
+        // before waiting for the swap slot, not only after the swap.
+        if (shared_connection) glfwPostEmptyEvent();
         if (!rm.vsync_effective) pacer.wait();
         context->swap();
         const double t = S.now();
@@ -372,12 +375,14 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
           S.scheduler.frame_presented(t, period);
         }
         last_swap = t;
-        // Wake the input thread after every swap. The swap shares the X
-        // connection and may have read an input event into Xlib's queue; the
-        // input thread, asleep on the socket, would not see it until more
-        // data arrived (up to a frame late). The wake also tells a simulated
-        // observer that the screen changed (it schedules from the onset).
-        glfwPostEmptyEvent();
+        // Wake the input thread when the screen changed (a simulated observer
+        // schedules its clicks from the onset) and, on a shared X connection,
+        // after every swap: the swap may have read an input event into Xlib's
+        // queue, which the input thread, asleep on the socket, would not see
+        // until more data arrived (up to a frame late).
+        const bool onset = s.onset_s.has_value();
+        if (shared_connection || s.kind != last_kind || onset != last_onset) glfwPostEmptyEvent();
+        last_kind = s.kind, last_onset = onset;
       }
       glFinish();
       // However the loop ended (exit requested before the first frame, a
