@@ -98,10 +98,14 @@ int run_analyze(int argc, char** argv) {
   app.add_option("--exclude", inc.exclude, "leave out a participant (repeatable)")->allow_extra_args(false);
   app.add_option("--max-median-rt", max_rt, "exclude participants whose median response time exceeds S seconds");
   app.add_option("--max-timeout-share", max_timeouts, "exclude participants whose share of timed-out attempts exceeds F");
-  app.add_option("--seed", opt.seed, "seed for k-means, split-half and bootstrap")->capture_default_str();
+  app.add_option("--seed", opt.seed, "seed for k-means, split-half, bootstrap and the triangle null")->capture_default_str();
   app.add_option("--restarts", opt.kmeans_restarts, "k-means restarts (>= 20)")->capture_default_str()->check(CLI::Range(20, 100000));
   app.add_option("--split-half", opt.split_half_repeats, "split-half repeats")->capture_default_str()->check(CLI::Range(1, 1000000));
   app.add_option("--bootstrap", opt.bootstrap_repeats, "bootstrap repeats")->capture_default_str()->check(CLI::Range(1, 1000000));
+  app.add_option("--triangle-null", opt.triangle_null_permutations,
+                 "random-answer permutations for the triangle-inequality null")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
   int code = 0;
   if (!parse(app, argc, argv, code)) return code;
   if (max_rt >= 0) inc.max_median_rt_s = max_rt;
@@ -123,8 +127,12 @@ int run_analyze(int argc, char** argv) {
               sel->participants.size(), sel->choices.size(), study->walkers.size(), sel->exclusions.size());
   std::printf("pairs shown: min %d, median %.1f, max %d; %d never shown\n", a.coverage.min_shown, a.coverage.median_shown,
               a.coverage.max_shown, a.coverage.missing);
-  std::printf("triangle inequality: %lld of %lld (%.2f %%)\n", a.triangle.satisfied, a.triangle.total,
+  std::printf("triangle inequality: %lld of %lld (%.2f %%)", a.triangle.satisfied, a.triangle.total,
               100.0 * a.triangle.fraction);
+  if (const pa::TriangleNull& t = a.triangle_null; t.permutations)
+    std::printf("; random answers on the same trials: %.2f %% [%.2f, %.2f], p = %.3f", 100.0 * t.fraction, 100.0 * t.lo,
+                100.0 * t.hi, t.p);
+  std::printf("\n");
   if (a.split_half.available)
     std::printf("split-half r = %.3f, Spearman-Brown %.3f\n", a.split_half.r, a.split_half.spearman_brown);
   if (a.agreement.available) {

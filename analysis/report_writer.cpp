@@ -1,5 +1,6 @@
 #include "analysis/report_writer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -42,6 +43,14 @@ json matrix(const Eigen::MatrixXi& m) {
   return rows;
 }
 
+// The observed triangle fraction beside its null (the same trials answered at random).
+json triangle_json(const StudyAnalysis& a) {
+  const TriangleNull& t = a.triangle_null;
+  return {{"satisfied", a.triangle.satisfied}, {"total", a.triangle.total}, {"fraction", num(a.triangle.fraction)},
+          {"null_fraction", num(t.fraction)}, {"null_interval", json::array({num(t.lo), num(t.hi)})},
+          {"null_permutations", t.permutations}, {"null_p", num(t.p)}};
+}
+
 std::vector<std::string> cluster_names(const StudyAnalysis& a) {
   if (a.agreement.available) return a.agreement.cluster_label;
   return {"cluster 1", "cluster 2"};
@@ -64,6 +73,27 @@ std::string esc(const std::string& s) {
     else o += c;
   }
   return o;
+}
+
+// The observed fraction, then what random answers on the same trials give, then
+// what that means: on saturated data the fraction alone cannot fail.
+std::string triangle_sentence(const StudyAnalysis& a) {
+  const TriangleNull& t = a.triangle_null;
+  const auto pct = [](double v) { return fmt(100 * v, "%.1f"); };
+  std::string s = pct(a.triangle.fraction) + " % of triangle inequalities hold (" + std::to_string(a.triangle.satisfied) +
+                  " of " + std::to_string(a.triangle.total) + "; the paper: 98.6 %)";
+  if (t.permutations == 0 || t.fractions.empty()) return s;
+  s += "; under random answers on the same trials " + pct(t.fraction) + " %";
+  const std::string runs = std::to_string(t.permutations) + " permutations";
+  // Saturated data often give the same fraction in every permutation: say so, not "[100.0, 100.0]".
+  const auto [lo, hi] = std::minmax_element(t.fractions.begin(), t.fractions.end());
+  s += *lo == *hi ? " in all " + runs + " (p = " + fmt(t.p) + "): "
+                  : " [" + pct(t.lo) + ", " + pct(t.hi) + "] (p = " + fmt(t.p) + ", " + runs + "): ";
+  if (t.p < 0.05) return s + "above what random answers give";
+  if (a.triangle.fraction < t.lo)
+    return s + "below random answers: consistent answers spread D towards 0 and 1, and that alone breaks some "
+               "triangles, so the figure is no test of a metric";
+  return s + "random answers do as well, so the figure says little about these data";
 }
 
 Status write_file(const std::filesystem::path& p, const std::string& bytes) {
@@ -102,8 +132,7 @@ json matrix_json(const AnalysedStudy& s) {
   j["difference"] = matrix(a.difference);
   j["shown"] = matrix(a.counts.shown);
   j["chosen"] = matrix(a.counts.chosen);
-  j["triangle_inequality"] = {{"satisfied", a.triangle.satisfied}, {"total", a.triangle.total},
-                              {"fraction", num(a.triangle.fraction)}};
+  j["triangle_inequality"] = triangle_json(a);
   json order = json::array(), scores = json::array(), ev = json::array();
   for (int i : a.pca.order) order.push_back(ids[i]);
   const int nc = std::min<int>(3, static_cast<int>(a.pca.scores.cols()));
@@ -147,7 +176,8 @@ json summary_json(const AnalysedStudy& s) {
                   {"seed", s.options.seed},
                   {"kmeans_restarts", s.options.kmeans_restarts},
                   {"split_half_repeats", s.options.split_half_repeats},
-                  {"bootstrap_repeats", s.options.bootstrap_repeats}};
+                  {"bootstrap_repeats", s.options.bootstrap_repeats},
+                  {"triangle_null_permutations", s.options.triangle_null_permutations}};
   json sessions = json::array();
   for (int si : sel.sessions) {
     const auto& e = st.sessions[si];
@@ -169,8 +199,9 @@ json summary_json(const AnalysedStudy& s) {
     fails.push_back({{"a", ids[f.a]}, {"b", ids[f.b]}, {"via", ids[f.c]}, {"violation", f.violation},
                      {"d_ab", a.difference(f.a, f.b)}, {"d_a_via", a.difference(f.a, f.c)},
                      {"d_via_b", a.difference(f.c, f.b)}});
-  j["triangle_inequality"] = {{"satisfied", a.triangle.satisfied}, {"total", a.triangle.total},
-                              {"fraction", num(a.triangle.fraction)}, {"failures", fails}};
+  j["triangle_inequality"] = triangle_json(a);
+  j["triangle_inequality"]["null_seed"] = a.triangle_null.seed;
+  j["triangle_inequality"]["failures"] = fails;
   const json m = matrix_json(s);
   j["pca"] = m["pca"];
   j["pca"]["first_component_loadings"] =
@@ -295,8 +326,7 @@ std::string report_html(const AnalysedStudy& s, const std::vector<std::vector<un
   kv("pairs", std::to_string(a.coverage.pairs) + " (" + std::to_string(a.coverage.missing) + " never shown: missing)");
   kv("times shown per pair", "min " + std::to_string(a.coverage.min_shown) + ", median " + fmt(a.coverage.median_shown, "%.1f") +
                                  ", max " + std::to_string(a.coverage.max_shown));
-  kv("triangle inequality", std::to_string(a.triangle.satisfied) + " of " + std::to_string(a.triangle.total) +
-                                " satisfied (" + fmt(100 * a.triangle.fraction, "%.2f") + " %; the paper: 98.6 %)");
+  kv("triangle inequality", triangle_sentence(a));
   kv("split-half reliability", a.split_half.available
                                    ? "r = " + fmt(a.split_half.r) + " (95 % of splits " + fmt(a.split_half.r_p025) + " to " +
                                          fmt(a.split_half.r_p975) + "), Spearman&ndash;Brown " + fmt(a.split_half.spearman_brown) +

@@ -25,6 +25,7 @@ StudyAnalysis analyse(int n, int participants, const std::vector<Choice>& choice
   // Independent streams for the resampling methods, all derived from the one seed.
   a.split_half = split_half_reliability(pp, o.split_half_repeats, o.seed + 1);
   a.bootstrap = bootstrap_ci(pp, o.bootstrap_repeats, o.seed + 2);
+  a.triangle_null = triangle_null(n, choices, a.triangle.fraction, o.triangle_null_permutations, o.seed + 3);
   a.mds = classical_mds(a.difference);
   a.participants = participant_agreement(n, participants, choices);
   return a;

@@ -13,14 +13,16 @@
 #include "analysis/pca.h"
 #include "analysis/reliability.h"
 #include "analysis/triangle_inequality.h"
+#include "analysis/triangle_null.h"
 
 namespace plm::analysis {
 
 struct AnalysisOptions {
-  std::uint64_t seed = 1;     // k-means, split-half and bootstrap draw from this
+  std::uint64_t seed = 1;     // k-means, split-half, bootstrap and the triangle null draw from this
   int kmeans_restarts = 20;
   int split_half_repeats = 1000;
   int bootstrap_repeats = 1000;
+  int triangle_null_permutations = 200;
 };
 
 struct StudyAnalysis {
@@ -29,6 +31,7 @@ struct StudyAnalysis {
   Eigen::MatrixXd difference;  // #W by #W, NaN = missing
   Coverage coverage;
   TriangleReport triangle;
+  TriangleNull triangle_null;  // the same trials answered at random
   PcaResult pca;
   KMeansResult kmeans;         // clusters numbered along the first component (0 = low end)
   MembershipCrossing crossing; // the dividing line on the first component

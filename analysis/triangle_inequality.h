@@ -25,4 +25,8 @@ struct TriangleReport {
 //   D  #W by #W, NaN = missing
 TriangleReport check_triangle_inequality(const Eigen::MatrixXd& D, double tolerance = 1e-12);
 
+// The same fraction without the failure list: the cheap form for resampling.
+//   D  #W by #W, NaN = missing; returns NaN when no triple is complete
+double triangle_fraction(const Eigen::MatrixXd& D, double tolerance = 1e-12);
+
 }  // namespace plm::analysis

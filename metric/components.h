@@ -6,7 +6,7 @@
 namespace plm {
 
 // Per-joint difference of sample i of a and sample j of b, written to x (#J):
-// angles θ = 2·acos(min(1,|q·q'|)) radians; positions ‖p − p'‖ metres;
+// angles θ = rotation angle of q⁻¹q' (angle_between, exact near 0) radians; positions ‖p − p'‖ metres;
 // velocities ‖v − v'‖ m/s.
 void joint_differences(Component component, const WalkerFeatures& a, int i, const WalkerFeatures& b, int j,
                        double* x);

@@ -3,10 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <memory>
+#include <map>
 #include <random>
 
-#include "metric/difference_bank.h"
 #include "metric/features.h"
 #include "metric/parallel.h"
 #include "metric/stats.h"
@@ -18,93 +17,87 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-const std::vector<Component> kAll = {Component::angles, Component::positions, Component::velocities};
+// Portable draws for the bootstraps (the standard distributions differ between libraries).
+double unit(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0); }
+int below(std::mt19937_64& g, int n) { return std::min(n - 1, static_cast<int>(unit(g) * n)); }
 
-// Golden-section search of f over [lo, hi] after a coarse grid (the objective
-// in n or s can have more than one dip); returns the best argument found.
-template <class F>
-double grid_then_golden(F&& f, double lo, double hi, int grid, int iterations) {
-  std::vector<double> xs(grid), fs(grid);
-  for (int i = 0; i < grid; ++i) xs[i] = lo + (hi - lo) * i / (grid - 1), fs[i] = f(xs[i]);
-  const int b = static_cast<int>(std::min_element(fs.begin(), fs.end()) - fs.begin());
-  double a = xs[std::max(0, b - 1)], d = xs[std::min(grid - 1, b + 1)];
-  const double r = 0.5 * (std::sqrt(5.0) - 1.0);
-  double x1 = d - r * (d - a), x2 = a + r * (d - a);
-  double f1 = f(x1), f2 = f(x2);
-  double best_x = xs[b], best_f = fs[b];
-  for (int it = 0; it < iterations; ++it) {
-    if (f1 < f2) d = x2, x2 = x1, f2 = f1, x1 = d - r * (d - a), f1 = f(x1);
-    else a = x1, x1 = x2, f1 = f2, x2 = a + r * (d - a), f2 = f(x2);
-  }
-  if (f1 < best_f) best_x = x1, best_f = f1;
-  if (f2 < best_f) best_x = x2, best_f = f2;
-  return best_x;
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * (v.size() - 1) + 0.5)];
 }
 
-// Phases per pair where a clip distance is likely to be minimal, for the outer
-// searches (a 1-D search evaluates many shapes; restricting each pair to K
-// candidate phases makes an evaluation K/N as costly). Votes: the argmin of
-// each table under uniform, one-hot and the given fitted weights; the K most
-// voted, padded with neighbours of the winner. The final fit at the chosen
-// parameter uses all N phases, so the reported cell is exact.
-std::vector<std::vector<int>> candidate_phases(const std::vector<const PhaseGroupTable*>& tables,
-                                               const std::vector<std::vector<double>>& fitted, int K) {
-  const int P = tables[0]->pairs, N = tables[0]->phases;
-  K = std::min(K, N);
-  std::vector<std::vector<int>> out(P);
-  for (int p = 0; p < P; ++p) {
-    std::vector<int> votes(N, 0);
-    for (const PhaseGroupTable* T : tables) {
-      const int G = T->groups;
-      std::vector<std::vector<double>> trials = {std::vector<double>(G, 1.0)};
-      for (int g = 0; g < G; ++g) {
-        trials.push_back(std::vector<double>(G, 0.0));
-        trials.back()[g] = 1.0;
-      }
-      for (const auto& w : fitted)
-        if (static_cast<int>(w.size()) == G) trials.push_back(w);
-      for (const auto& w : trials) {
-        int at = 0;
-        predict(*T, p, w, 0.0, &at);
-        ++votes[at];
-      }
-    }
-    std::vector<int> order(N);
-    for (int f = 0; f < N; ++f) order[f] = f;
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return votes[a] > votes[b]; });
-    std::vector<int>& c = out[p];
-    for (int f : order)
-      if (votes[f] > 0 && static_cast<int>(c.size()) < K) c.push_back(f);
-    for (int d = 1; static_cast<int>(c.size()) < K; ++d)
-      for (int f : {(order[0] + d) % N, (order[0] - d + N) % N})
-        if (static_cast<int>(c.size()) < K && std::find(c.begin(), c.end(), f) == c.end()) c.push_back(f);
+// Percentile intervals of each weight over bootstrap fits, and the weights
+// whose interval dwarfs them.
+void weight_intervals(FitCell& c, const std::vector<std::vector<double>>& ws) {
+  c.w_interval.assign(c.w.size(), {0.0, 0.0});
+  c.not_identified.assign(c.w.size(), false);
+  for (size_t g = 0; g < c.w.size(); ++g) {
+    std::vector<double> v;
+    for (const auto& w : ws) v.push_back(w[g]);
+    c.w_interval[g] = {quantile(v, 0.025), quantile(v, 0.975)};
+    const bool left_out = g < c.excluded.size() && c.excluded[g];
+    c.not_identified[g] = !left_out && c.w_interval[g][1] - c.w_interval[g][0] > kNotIdentifiedFactor * c.w[g];
   }
-  return out;
+}
+
+// The cell with the lowest value of a figure (the first of equals).
+int lowest(const std::vector<FitCell>& cells, double FitCell::*figure) {
+  int best = 0;
+  for (size_t ci = 0; ci < cells.size(); ++ci)
+    if (cells[ci].*figure < cells[best].*figure) best = static_cast<int>(ci);
+  return best;
+}
+
+int free_weights(const FitCell& c) {
+  int k = 0;
+  for (size_t g = 0; g < c.w.size(); ++g) k += g >= c.excluded.size() || !c.excluded[g];
+  return k;
+}
+
+int shape_parameters(const FitCell& c) {
+  if (c.shaping == Shaping::power) return 1;
+  if (c.fit_scale) return static_cast<int>(c.components.size());
+  return 0;
+}
+
+// Agreement of per-pair distances d with D: the least-squares line D ≈ c + slope·d,
+// its L2 norm of residuals (the paper's "difference"), RMSE, Pearson r, Spearman ρ.
+void agreement_with_d(FitCell& c, const std::vector<double>& d, const std::vector<double>& target, bool fixed_slope) {
+  const double m = static_cast<double>(d.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (size_t p = 0; p < d.size(); ++p) sx += d[p], sy += target[p], sxx += d[p] * d[p], sxy += d[p] * target[p];
+  if (!fixed_slope) {
+    const double var = sxx - sx * sx / m;
+    c.slope = var > 0 ? (sxy - sx * sy / m) / var : 0.0;
+    c.c = (sy - c.slope * sx) / m;
+  }
+  c.distance = d;
+  c.predicted.resize(d.size());
+  double sse = 0;
+  for (size_t p = 0; p < d.size(); ++p) {
+    c.predicted[p] = c.c + c.slope * d[p];
+    sse += (c.predicted[p] - target[p]) * (c.predicted[p] - target[p]);
+  }
+  c.difference = std::sqrt(sse);
+  c.rmse = m > 0 ? std::sqrt(sse / m) : 0.0;
+  c.pearson = pearson(c.predicted, target);
+  c.spearman = spearman(c.predicted, target);
+}
+
+void flag_bounds(FitTable& t) {
+  for (const FitCell& c : t.cells) {
+    if (c.n_at_bound) t.notes.push_back(c.name + ": n = " + std::to_string(c.n) + " is at the edge of its search range [0.01, 4]");
+    if (c.scale_at_bound) t.notes.push_back(c.name + ": scale at the edge of its search range [1e-3, 10]");
+    if (c.lapse_at_bound && t.model == FitModel::choice)
+      t.notes.push_back(c.name + ": lapse rate " + std::to_string(c.lapse) + " at the edge of [0, " +
+                        std::to_string(t.choice_options.lapse_max) + "]");
+  }
 }
 
 }  // namespace
 
-std::vector<FitCell> table_cells() {
-  std::vector<FitCell> cells;
-  const std::vector<std::pair<std::string, std::vector<Component>>> sets = {
-      {"angles", {Component::angles}}, {"positions", {Component::positions}},
-      {"velocities", {Component::velocities}}, {"all", kAll}};
-  struct S { const char* name; Shaping s; bool scale; };
-  const S shapes[] = {{"squared", Shaping::squared, false}, {"manhattan", Shaping::manhattan, false},
-                      {"sigmoid", Shaping::sigmoid, false}, {"sigmoid-s", Shaping::sigmoid, true},
-                      {"power", Shaping::power, false}};
-  for (const auto& [cname, comps] : sets)
-    for (const S& s : shapes) {
-      FitCell c;
-      c.name = cname + "-" + s.name;
-      c.components = comps;
-      c.shaping = s.s;
-      c.fit_scale = s.scale;
-      c.scales.assign(comps.size(), 1.0);
-      cells.push_back(c);
-    }
-  return cells;
-}
+const char* to_string(FitModel m) { return m == FitModel::choice ? "choice" : "difference"; }
 
 Metric FitTable::metric(int cell) const {
   const FitCell& fc = cells.at(cell);
@@ -112,7 +105,8 @@ Metric FitTable::metric(int cell) const {
   m.groups = groups;
   m.samples_per_cycle = samples;
   m.stimulus_set_hash = stimulus_set_hash;
-  m.c = fc.c;
+  m.calibration_c = fc.c;
+  m.calibration_slope = fc.slope;
   const int G = groups.group_count();
   for (size_t t = 0; t < fc.components.size(); ++t) {
     MetricTerm term;
@@ -123,10 +117,34 @@ Metric FitTable::metric(int cell) const {
     term.group_weights.assign(fc.w.begin() + t * G, fc.w.begin() + (t + 1) * G);
     m.terms.push_back(term);
   }
-  m.fit = {{"cell", fc.name},        {"difference", fc.difference}, {"rmse", fc.rmse},
-           {"pearson", fc.pearson},  {"spearman", fc.spearman},     {"cv_rmse", fc.cv_rmse},
-           {"pairs", pairs.size()},  {"missing_pairs", missing_pairs}, {"starts", options.starts},
-           {"seed", options.seed},   {"method", options.method == FitMethod::exact ? "exact" : "gd"}};
+  m.fit = {{"cell", fc.name},       {"model", to_string(model)}, {"difference", fc.difference},
+           {"rmse", fc.rmse},       {"pearson", fc.pearson},     {"spearman", fc.spearman},
+           {"pairs", pairs.size()}, {"missing_pairs", missing_pairs}, {"seed", options.seed}};
+  if (model == FitModel::difference) {
+    m.fit["cv_rmse"] = fc.cv_rmse;
+    m.fit["starts"] = options.starts;
+    m.fit["method"] = options.method == FitMethod::exact ? "exact" : "gd";
+  } else {
+    m.fit["nll"] = fc.nll;
+    m.fit["aic"] = fc.aic;
+    m.fit["accuracy"] = fc.accuracy;
+    m.fit["cv_nll_per_trial"] = fc.cv_nll;
+    m.fit["lapse"] = fc.lapse;
+    m.fit["trials"] = trials;
+    m.fit["participants"] = participants;
+    m.fit["starts"] = choice_options.starts;
+  }
+  nlohmann::json flags = nlohmann::json::array();
+  if (fc.n_at_bound) flags.push_back("n at bound");
+  if (fc.scale_at_bound) flags.push_back("scale at bound");
+  if (fc.lapse_at_bound && model == FitModel::choice) flags.push_back("lapse at bound");
+  for (size_t g = 0; g < fc.not_identified.size(); ++g)
+    if (fc.not_identified[g])
+      flags.push_back(std::string(to_string(fc.components[g / G])) + " " + groups.names[g % G] + " not identified");
+  for (size_t g = 0; g < fc.excluded.size(); ++g)
+    if (fc.excluded[g])
+      flags.push_back(std::string(to_string(fc.components[g / G])) + " " + groups.names[g % G] + " left out (no difference)");
+  m.fit["flags"] = flags;
   if (noise_ceiling) m.fit["noise_ceiling"] = *noise_ceiling;
   return m;
 }
@@ -135,42 +153,20 @@ FitTable fit_table(const std::vector<WalkerFeatures>& features, const std::vecto
                    const std::vector<double>& target, const WeightGroups& groups, const TableOptions& opt) {
   const auto t_total = Clock::now();
   FitTable table;
+  table.model = FitModel::difference;
   table.pairs = pairs;
   table.target = target;
   table.groups = groups;
   table.options = opt.fit;
   table.samples = opt.samples;
   table.bootstrap = opt.bootstrap;
+  table.bootstrap_unit = "pairs";
   const int threads = std::max(1, opt.fit.threads);
-  const int G = groups.group_count();
   const int P = static_cast<int>(pairs.size());
-
-  std::vector<FitCell> cells;
-  for (FitCell& c : table_cells())
-    if (opt.cells.empty() || std::find(opt.cells.begin(), opt.cells.end(), c.name) != opt.cells.end())
-      cells.push_back(c);
-  auto wanted = [&](Component comp, bool outer) {
-    for (const FitCell& c : cells)
-      for (Component k : c.components)
-        if (k == comp && (!outer || c.fit_scale || c.shaping == Shaping::power)) return true;
-    return false;
-  };
-  // Keep log differences in memory only where an outer search will reuse them and they fit.
-  const double block_bytes = 4.0 * opt.samples * opt.samples * (features.empty() ? 0 : features[0].positions[0].size());
-  const bool store_ok = block_bytes * P * 3 < 3.0e9;
-
-  // Precomputation: differences per component and the fixed-shape tables.
-  auto t0 = Clock::now();
-  std::vector<std::unique_ptr<DifferenceBank>> bank(3);
-  std::vector<std::vector<PhaseGroupTable>> fixed(3);  // squared, manhattan, sigmoid(1)
-  const std::vector<ShapeSpec> fixed_shapes = {{Shaping::squared}, {Shaping::manhattan}, {Shaping::sigmoid}};
-  for (int k = 0; k < 3; ++k) {
-    if (!wanted(kAll[k], false)) continue;
-    bank[k] = std::make_unique<DifferenceBank>(features, pairs, kAll[k], groups, store_ok && wanted(kAll[k], true),
-                                               threads);
-    fixed[k] = bank[k]->tables(fixed_shapes);
-  }
-  table.time.precompute = since(t0);
+  std::vector<FitCell> cells = select_cells(opt.cells);
+  CellTables ct(features, pairs, groups, cells, threads);
+  table.time.precompute = ct.seconds_precompute;
+  table.notes = ct.exclusion_notes(cells);
 
   const int total_steps = static_cast<int>(cells.size()) * (opt.cross_validate ? 2 : 1) + 1;
   int steps = 0;
@@ -184,94 +180,44 @@ FitTable fit_table(const std::vector<WalkerFeatures>& features, const std::vecto
   FitOptions inner = opt.fit;
   inner.starts = std::max(20, opt.fit.starts / 10);
 
-  // Tables of a cell for given n and scales.
-  auto tables_for = [&](const FitCell& c, double n, const std::vector<double>& scales,
-                        const std::vector<std::vector<int>>& candidates = {}) {
-    std::vector<PhaseGroupTable> parts;
-    for (size_t t = 0; t < c.components.size(); ++t) {
-      const int k = static_cast<int>(c.components[t]);
-      const int fixed_index = c.shaping == Shaping::squared ? 0 : c.shaping == Shaping::manhattan ? 1 : 2;
-      if (c.shaping != Shaping::power && scales[t] == 1.0 && candidates.empty()) {
-        parts.push_back(fixed[k][fixed_index]);
-      } else {
-        const auto t1 = Clock::now();
-        parts.push_back(bank[k]->tables({{c.shaping, n, scales[t]}}, candidates)[0]);
-        table.time.outer_tables += since(t1);
-      }
-    }
-    if (parts.size() == 1) return parts[0];
-    std::vector<const PhaseGroupTable*> ptrs;
-    for (const auto& p : parts) ptrs.push_back(&p);
-    return concatenate(ptrs);
-  };
-
   std::vector<PhaseGroupTable> cell_table(cells.size());
   for (size_t ci = 0; ci < cells.size(); ++ci) {
     FitCell& c = cells[ci];
+    c.excluded = ct.excluded(c);
     std::vector<std::vector<double>> warm;
-    std::vector<std::vector<int>> cand;
-    if (c.shaping == Shaping::power || (c.fit_scale && c.components.size() == 1)) {
-      std::vector<const PhaseGroupTable*> ts;
-      std::vector<std::vector<double>> fitted;
-      for (Component k : c.components)
-        for (int s = 0; s < 3; ++s) ts.push_back(&fixed[static_cast<int>(k)][s]);
-      for (const FitCell& o : cells)
-        if (!o.w.empty() && o.components.size() == 1) fitted.push_back(o.w);
-      cand = candidate_phases(ts, fitted, 12);
-    }
-    if (c.shaping == Shaping::power) {
-      // Outer 1-D search on n (one n for all components of the cell), exact inner fit.
-      auto f = [&](double n) {
-        const PhaseGroupTable T = tables_for(c, n, c.scales, cand);
-        const FitResult r = fit_weights(T, target, {}, inner, warm);
-        account(r);
-        warm = {r.w};
-        return r.sse;
-      };
-      c.n = grid_then_golden(f, 0.05, 3.0, 6, 10);
-    } else if (c.fit_scale && c.components.size() == 1) {
-      // Outer search on log10 s over four decades around the natural unit.
-      auto f = [&](double ls) {
-        const PhaseGroupTable T = tables_for(c, 1.0, {std::pow(10.0, ls)}, cand);
-        const FitResult r = fit_weights(T, target, {}, inner, warm);
-        account(r);
-        warm = {r.w};
-        return r.sse;
-      };
-      c.scales[0] = std::pow(10.0, grid_then_golden(f, -3.0, 1.0, 6, 10));
-    } else if (c.fit_scale) {
-      // All three: each component keeps the scale its own cell found.
-      for (size_t t = 0; t < c.components.size(); ++t)
-        for (const FitCell& o : cells)
-          if (o.fit_scale && o.components.size() == 1 && o.components[0] == c.components[t]) c.scales[t] = o.scales[0];
-    }
-    cell_table[ci] = tables_for(c, c.n, c.scales);
+    ct.search_shape(c, cells, [&](const PhaseGroupTable& T) {
+      const FitResult r = fit_weights(T, target, {}, inner, warm);
+      account(r);
+      warm = {r.w};
+      return r.sse;
+    });
+    cell_table[ci] = ct.table(c, c.n, c.scales);
     const FitResult r = fit_weights(cell_table[ci], target, {}, opt.fit, warm);
     account(r);
     c.w = r.w;
     c.c = r.c;
-    c.predicted.resize(P);
-    for (int p = 0; p < P; ++p) c.predicted[p] = predict(cell_table[ci], p, c.w, c.c);
-    double sse = 0;
-    for (int p = 0; p < P; ++p) sse += (c.predicted[p] - target[p]) * (c.predicted[p] - target[p]);
-    c.difference = std::sqrt(sse);
-    c.rmse = P > 0 ? std::sqrt(sse / P) : 0.0;
-    c.pearson = pearson(c.predicted, target);
-    c.spearman = spearman(c.predicted, target);
+    c.slope = 1.0;
+    std::vector<double> d(P);
+    for (int p = 0; p < P; ++p) d[p] = predict(cell_table[ci], p, c.w, 0.0);
+    agreement_with_d(c, d, target, true);
+    c.standardised = standardised_weights(cell_table[ci], r.phase, c.w);
+    c.parameters = free_weights(c) + 1 + shape_parameters(c);
     tick();
   }
+  table.time.outer_tables = ct.seconds_outer_tables;
 
-  // Leave-one-walker-out CV: refit without walker i's pairs (n and s held at the full fit), predict them.
+  // Leave-one-walker-out CV: refit without walker i's pairs (n and s held at the
+  // full fit), predict them. cv_error keeps each pair's mean held-out squared error.
+  int W = 0;
+  for (const auto& [a, b] : pairs) W = std::max({W, a + 1, b + 1});
+  std::vector<std::vector<double>> cv_error(cells.size(), std::vector<double>(P, 0.0));
   if (opt.cross_validate) {
     const auto t1 = Clock::now();
-    int W = 0;
-    for (const auto& [a, b] : pairs) W = std::max({W, a + 1, b + 1});
     FitOptions cvo = opt.fit;
     cvo.starts = std::max(10, opt.fit.starts / 50);
     for (size_t ci = 0; ci < cells.size(); ++ci) {
       FitCell& c = cells[ci];
-      double sse = 0;
-      int count = 0;
+      std::vector<int> held_count(P, 0);
       for (int i = 0; i < W; ++i) {
         std::vector<int> rows, held;
         for (int p = 0; p < P; ++p) (pairs[p].first == i || pairs[p].second == i ? held : rows).push_back(p);
@@ -279,33 +225,39 @@ FitTable fit_table(const std::vector<WalkerFeatures>& features, const std::vecto
         const FitResult r = fit_weights(cell_table[ci], target, rows, cvo, {c.w});
         for (int p : held) {
           const double e = predict(cell_table[ci], p, r.w, r.c) - target[p];
-          sse += e * e;
-          ++count;
+          cv_error[ci][p] += e * e;
+          ++held_count[p];
         }
+      }
+      double sse = 0;
+      int count = 0;
+      for (int p = 0; p < P; ++p) {
+        sse += cv_error[ci][p];
+        count += held_count[p];
+        if (held_count[p] > 0) cv_error[ci][p] /= held_count[p];
       }
       // Each pair is held out twice (once per walker); the mean covers both.
       c.cv_rmse = count > 0 ? std::sqrt(sse / count) : 0.0;
       tick();
     }
     table.time.cv = since(t1);
+  } else {
+    for (size_t ci = 0; ci < cells.size(); ++ci)
+      for (int p = 0; p < P; ++p)
+        cv_error[ci][p] = std::pow(cells[ci].predicted[p] - target[p], 2);
   }
 
-  table.best = 0;
-  table.best_cv = 0;
-  for (size_t ci = 0; ci < cells.size(); ++ci) {
-    if (cells[ci].difference < cells[table.best].difference) table.best = static_cast<int>(ci);
-    if (cells[ci].cv_rmse < cells[table.best_cv].cv_rmse) table.best_cv = static_cast<int>(ci);
-  }
+  table.best = lowest(cells, &FitCell::difference);
+  table.best_cv = lowest(cells, &FitCell::cv_rmse);
 
+  const auto t1 = Clock::now();
   // Bootstrap over pairs for the best cell: 95 % percentile intervals of each weight.
   if (opt.bootstrap > 0 && !cells.empty() && P > 0) {
-    const auto t1 = Clock::now();
     FitCell& c = cells[table.best];
     std::mt19937_64 rng(opt.fit.seed ^ 0x9e3779b97f4a7c15ull);
-    std::uniform_int_distribution<int> pick(0, P - 1);
     std::vector<std::vector<int>> samples(opt.bootstrap);
     for (auto& s : samples)
-      for (int k = 0; k < P; ++k) s.push_back(pick(rng));
+      for (int k = 0; k < P; ++k) s.push_back(below(rng, P));
     std::vector<std::vector<double>> ws(opt.bootstrap);
     FitOptions bo = opt.fit;
     bo.starts = 5;
@@ -314,42 +266,348 @@ FitTable fit_table(const std::vector<WalkerFeatures>& features, const std::vecto
       // Duplicated rows count with their multiplicity in the least-squares fit.
       ws[b] = fit_weights(cell_table[table.best], target, samples[b], bo, {c.w}).w;
     });
-    c.w_interval.resize(c.w.size());
-    for (size_t g = 0; g < c.w.size(); ++g) {
-      std::vector<double> v;
-      for (const auto& w : ws) v.push_back(w[g]);
-      std::sort(v.begin(), v.end());
-      c.w_interval[g] = {v[static_cast<size_t>(0.025 * (v.size() - 1))], v[static_cast<size_t>(0.975 * (v.size() - 1))]};
-    }
-    table.time.bootstrap = since(t1);
+    weight_intervals(c, ws);
   }
-  (void)G;
+  // Cells against the best by held-out RMSE, resampling walkers: a resampled
+  // set keeps each pair of distinct drawn walkers with its multiplicity.
+  if (!cells.empty() && W > 1) {
+    std::mt19937_64 rng(opt.fit.seed ^ 0x51ed2701u);
+    const int R = std::max(200, opt.bootstrap);
+    std::vector<std::vector<double>> deltas(cells.size());
+    for (int b = 0; b < R; ++b) {
+      std::vector<int> count(W, 0);
+      for (int k = 0; k < W; ++k) ++count[below(rng, W)];
+      std::vector<double> mse(cells.size(), 0.0);
+      double n = 0;
+      for (int p = 0; p < P; ++p) {
+        const double m = static_cast<double>(count[pairs[p].first]) * count[pairs[p].second];
+        if (m == 0) continue;
+        n += m;
+        for (size_t ci = 0; ci < cells.size(); ++ci) mse[ci] += m * cv_error[ci][p];
+      }
+      if (n == 0) continue;
+      for (size_t ci = 0; ci < cells.size(); ++ci)
+        deltas[ci].push_back(std::sqrt(mse[ci] / n) - std::sqrt(mse[table.best_cv] / n));
+    }
+    for (size_t ci = 0; ci < cells.size(); ++ci) {
+      cells[ci].delta = cells[ci].cv_rmse - cells[table.best_cv].cv_rmse;
+      cells[ci].delta_interval = {quantile(deltas[ci], 0.025), quantile(deltas[ci], 0.975)};
+    }
+  }
+  table.time.bootstrap = since(t1);
   tick();
   table.cells = std::move(cells);
+  flag_bounds(table);
   table.time.total = since(t_total);
   return table;
 }
 
+namespace {
+
+// The choice data of a table: trials as rows over the shown pairs.
+struct ChoiceData {
+  PairCounts counts;
+  std::vector<ChoiceRow> rows;
+  std::vector<int> participant;  // per row
+  int participants = 0;
+};
+
+ChoiceData choice_data(const ChoiceTrials& trials) {
+  ChoiceData d;
+  d.counts = count_pairs(trials);
+  const int W = static_cast<int>(trials.walkers.size());
+  std::vector<int> index(W * W, -1);
+  for (size_t p = 0; p < d.counts.pairs.size(); ++p)
+    index[d.counts.pairs[p].first * W + d.counts.pairs[p].second] = static_cast<int>(p);
+  for (const ChoiceTrial& t : trials.trials) {
+    ChoiceRow r;
+    for (int j = 0; j < 6; ++j) {
+      const int a = t.walkers[kTrialPairs[j][0]], b = t.walkers[kTrialPairs[j][1]];
+      r.pair[j] = index[std::min(a, b) * W + std::max(a, b)];
+    }
+    r.chosen = t.chosen;
+    d.rows.push_back(r);
+    d.participant.push_back(t.participant);
+  }
+  d.participants = static_cast<int>(trials.participants.size());
+  return d;
+}
+
+// Share of trials whose chosen pair is the most probable one (ties share the hit).
+double accuracy(const std::vector<ChoiceRow>& rows, const std::vector<double>& d, const std::vector<double>* weight) {
+  double hits = 0, n = 0;
+  for (size_t t = 0; t < rows.size(); ++t) {
+    const double om = weight ? (*weight)[t] : 1.0;
+    if (om == 0) continue;
+    double m = 1e300;
+    for (int p : rows[t].pair) m = std::min(m, d[p]);
+    int ties = 0;
+    for (int p : rows[t].pair) ties += d[p] == m;
+    hits += om * (d[rows[t].pair[rows[t].chosen]] == m ? 1.0 / ties : 0.0);
+    n += om;
+  }
+  return n > 0 ? hits / n : 0.0;
+}
+
+// The participants' own ceiling: how often a trial's chosen pair is the pair
+// the *other* participants chose most often (lowest D without this participant)
+// among its six. No pair-level metric fitted to everyone can be expected to do
+// much better.
+double agreement_ceiling(const ChoiceData& d) {
+  const int P = static_cast<int>(d.counts.pairs.size());
+  std::vector<std::vector<int>> shown(d.participants, std::vector<int>(P, 0)), chosen = shown;
+  for (size_t t = 0; t < d.rows.size(); ++t)
+    for (int j = 0; j < 6; ++j) {
+      ++shown[d.participant[t]][d.rows[t].pair[j]];
+      chosen[d.participant[t]][d.rows[t].pair[j]] += j == d.rows[t].chosen;
+    }
+  double hits = 0;
+  for (size_t t = 0; t < d.rows.size(); ++t) {
+    const int i = d.participant[t];
+    std::array<double, 6> rate{};
+    for (int j = 0; j < 6; ++j) {
+      const int p = d.rows[t].pair[j];
+      const double s = d.counts.shown[p] - shown[i][p], c = d.counts.chosen[p] - chosen[i][p];
+      rate[j] = s > 0 ? c / s : 1.0 / 6.0;
+    }
+    const double m = *std::max_element(rate.begin(), rate.end());
+    int ties = 0;
+    for (double r : rate) ties += r == m;
+    hits += rate[d.rows[t].chosen] == m ? 1.0 / ties : 0.0;
+  }
+  return d.rows.empty() ? 0.0 : hits / d.rows.size();
+}
+
+// Calibration: predicted probability of every option of every trial, in ten
+// bins, against the observed choice rate.
+std::vector<std::array<double, 3>> calibration(const std::vector<ChoiceRow>& rows, const std::vector<double>& d,
+                                               double lapse) {
+  std::vector<std::array<double, 3>> bins(10, {0.0, 0.0, 0.0});
+  for (const ChoiceRow& r : rows) {
+    const auto p = choice_probabilities(r, d, lapse);
+    for (int j = 0; j < 6; ++j) {
+      auto& b = bins[std::min(9, static_cast<int>(p[j] * 10))];
+      b[0] += p[j], b[1] += j == r.chosen, b[2] += 1;
+    }
+  }
+  for (auto& b : bins)
+    if (b[2] > 0) b[0] /= b[2], b[1] /= b[2];
+  return bins;
+}
+
+}  // namespace
+
+FitTable fit_choice_table(const std::vector<WalkerFeatures>& features, const ChoiceTrials& trials,
+                          const WeightGroups& groups, const TableOptions& opt) {
+  const auto t_total = Clock::now();
+  const ChoiceData data = choice_data(trials);
+  FitTable table;
+  table.model = FitModel::choice;
+  table.walkers = trials.walkers;
+  table.pairs = data.counts.pairs;
+  const int P = static_cast<int>(table.pairs.size());
+  for (int p = 0; p < P; ++p)
+    table.target.push_back(1.0 - static_cast<double>(data.counts.chosen[p]) / data.counts.shown[p]);
+  table.groups = groups;
+  table.options = opt.fit;
+  table.choice_options = opt.choice;
+  table.samples = opt.samples;
+  table.bootstrap = opt.bootstrap;
+  table.bootstrap_unit = "participants";
+  table.trials = static_cast<int>(data.rows.size());
+  table.participants = data.participants;
+  table.agreement_ceiling = agreement_ceiling(data);
+  const int threads = std::max(1, opt.choice.threads);
+  std::vector<FitCell> cells = select_cells(opt.cells);
+  CellTables ct(features, table.pairs, groups, cells, threads);
+  table.time.precompute = ct.seconds_precompute;
+  table.notes = ct.exclusion_notes(cells);
+  const bool fit_lapse = opt.choice.lapse < 0;
+
+  const int total_steps = static_cast<int>(cells.size()) * (opt.cross_validate ? 2 : 1) + 1;
+  int steps = 0;
+  auto tick = [&] {
+    if (opt.progress) opt.progress(std::min(1.0, static_cast<double>(++steps) / total_steps));
+  };
+  ChoiceFitOptions inner = opt.choice;
+  inner.starts = std::max(20, opt.choice.starts / 10);
+  auto problem = [&](const PhaseGroupTable& T, const FitCell& c) {
+    ChoiceProblem pb;
+    pb.table = &T;
+    pb.rows = &data.rows;
+    pb.excluded = c.excluded;
+    return pb;
+  };
+
+  std::vector<PhaseGroupTable> cell_table(cells.size());
+  for (size_t ci = 0; ci < cells.size(); ++ci) {
+    FitCell& c = cells[ci];
+    c.excluded = ct.excluded(c);
+    std::vector<std::vector<double>> warm;
+    ct.search_shape(c, cells, [&](const PhaseGroupTable& T) {
+      const ChoiceFitResult r = fit_choice(problem(T, c), inner, warm);
+      warm = {r.w};
+      return r.nll;
+    });
+    cell_table[ci] = ct.table(c, c.n, c.scales);
+    const ChoiceFitResult r = fit_choice(problem(cell_table[ci], c), opt.choice, warm);
+    c.w = r.w;
+    c.lapse = r.lapse;
+    c.lapse_at_bound = fit_lapse && (r.lapse < 1e-6 || r.lapse > opt.choice.lapse_max - 1e-6);
+    c.nll = r.nll;
+    c.parameters = free_weights(c) + (fit_lapse ? 1 : 0) + shape_parameters(c);
+    c.aic = 2.0 * c.parameters + 2.0 * c.nll;
+    const std::vector<double> d = model_distances(cell_table[ci], c.w);
+    c.accuracy = accuracy(data.rows, d, nullptr);
+    c.calibration = calibration(data.rows, d, c.lapse);
+    agreement_with_d(c, d, table.target, false);
+    c.standardised = standardised_weights(cell_table[ci], r.phase, c.w);
+    tick();
+  }
+  table.time.outer_tables = ct.seconds_outer_tables;
+
+  // Participant-held-out CV: refit without participant i (n, s held), score i's
+  // trials. held[ci][i] is participant i's held-out NLL sum.
+  const int I = data.participants;
+  std::vector<int> trials_of(I, 0);
+  for (int i : data.participant) ++trials_of[i];
+  std::vector<std::vector<double>> held(cells.size(), std::vector<double>(I, 0.0));
+  if (opt.cross_validate && I > 1) {
+    const auto t1 = Clock::now();
+    ChoiceFitOptions cvo = opt.choice;
+    cvo.starts = std::max(5, opt.choice.starts / 100);
+    for (size_t ci = 0; ci < cells.size(); ++ci) {
+      FitCell& c = cells[ci];
+      double hits = 0;
+      for (int i = 0; i < I; ++i) {
+        ChoiceProblem pb = problem(cell_table[ci], c);
+        pb.trial_weight.assign(data.rows.size(), 1.0);
+        std::vector<double> mine(data.rows.size(), 0.0);
+        for (size_t t = 0; t < data.rows.size(); ++t)
+          if (data.participant[t] == i) pb.trial_weight[t] = 0.0, mine[t] = 1.0;
+        const ChoiceFitResult r = fit_choice(pb, cvo, {c.w});
+        const std::vector<double> d = model_distances(cell_table[ci], r.w);
+        pb.trial_weight = mine;
+        held[ci][i] = choice_nll(pb, d, r.lapse);
+        hits += accuracy(data.rows, d, &mine) * trials_of[i];
+      }
+      double total = 0, se = 0;
+      for (int i = 0; i < I; ++i) total += held[ci][i];
+      const double mean = total / table.trials;
+      // Standard error of the per-trial mean, clustered by participant.
+      for (int i = 0; i < I; ++i) se += std::pow(held[ci][i] - trials_of[i] * mean, 2);
+      c.cv_nll = mean;
+      c.cv_nll_se = std::sqrt(se * I / std::max(1, I - 1)) / table.trials;
+      c.cv_accuracy = hits / table.trials;
+      tick();
+    }
+    table.time.cv = since(t1);
+  } else {
+    // Without CV the comparisons use each participant's in-sample NLL.
+    for (size_t ci = 0; ci < cells.size(); ++ci) {
+      cells[ci].cv_nll = cells[ci].nll / std::max(1, table.trials);
+      const std::vector<double> d = model_distances(cell_table[ci], cells[ci].w);
+      ChoiceProblem pb = problem(cell_table[ci], cells[ci]);
+      for (int i = 0; i < I; ++i) {
+        pb.trial_weight.assign(data.rows.size(), 0.0);
+        for (size_t t = 0; t < data.rows.size(); ++t) pb.trial_weight[t] = data.participant[t] == i;
+        held[ci][i] = choice_nll(pb, d, cells[ci].lapse);
+      }
+    }
+  }
+
+  table.best = lowest(cells, &FitCell::aic);
+  table.best_cv = lowest(cells, &FitCell::cv_nll);
+
+  const auto t1 = Clock::now();
+  // Bootstrap over participants for the best cell: a resample counts each
+  // drawn participant's trials as often as drawn.
+  if (opt.bootstrap > 0 && !cells.empty() && I > 1) {
+    FitCell& c = cells[table.best];
+    std::mt19937_64 rng(opt.choice.seed ^ 0x9e3779b97f4a7c15ull);
+    std::vector<std::vector<double>> weights(opt.bootstrap);
+    for (auto& wt : weights) {
+      std::vector<double> count(I, 0.0);
+      for (int k = 0; k < I; ++k) count[below(rng, I)] += 1.0;
+      for (int i : data.participant) wt.push_back(count[i]);
+    }
+    std::vector<std::vector<double>> ws(opt.bootstrap);
+    ChoiceFitOptions bo = opt.choice;
+    bo.starts = 3;
+    bo.threads = 1;
+    parallel_for(opt.bootstrap, threads, [&](int b, int) {
+      ChoiceProblem pb = problem(cell_table[table.best], c);
+      pb.trial_weight = weights[b];
+      ws[b] = fit_choice(pb, bo, {c.w}).w;
+    });
+    weight_intervals(c, ws);
+  }
+  // Cells against the best by held-out NLL per trial, resampling participants
+  // (paired: the same resample for every cell).
+  if (!cells.empty() && I > 1) {
+    std::mt19937_64 rng(opt.choice.seed ^ 0x51ed2701u);
+    const int R = std::max(200, opt.bootstrap);
+    std::vector<std::vector<double>> deltas(cells.size());
+    for (int b = 0; b < R; ++b) {
+      std::vector<int> count(I, 0);
+      for (int k = 0; k < I; ++k) ++count[below(rng, I)];
+      double n = 0;
+      for (int i = 0; i < I; ++i) n += count[i] * trials_of[i];
+      std::vector<double> s(cells.size(), 0.0);
+      for (size_t ci = 0; ci < cells.size(); ++ci)
+        for (int i = 0; i < I; ++i) s[ci] += count[i] * held[ci][i];
+      for (size_t ci = 0; ci < cells.size(); ++ci) deltas[ci].push_back((s[ci] - s[table.best_cv]) / n);
+    }
+    for (size_t ci = 0; ci < cells.size(); ++ci) {
+      cells[ci].delta = cells[ci].cv_nll - cells[table.best_cv].cv_nll;
+      cells[ci].delta_interval = {quantile(deltas[ci], 0.025), quantile(deltas[ci], 0.975)};
+    }
+  }
+  table.time.bootstrap = since(t1);
+  tick();
+  table.cells = std::move(cells);
+  flag_bounds(table);
+  table.time.total = since(t_total);
+  return table;
+}
+
+namespace {
+
+// Every walker must be on the mannequin and have a loop; errors name the input.
+Result<std::vector<const Walker*>> resolve_walkers(const StimulusSet& set, const std::vector<std::string>& ids,
+                                                   const std::string& file, const std::string& key) {
+  std::vector<const Walker*> walkers;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    const std::string where = key.empty() ? "" : "key " + key + "[" + std::to_string(i) + "]";
+    const Walker* w = set.find(ids[i]);
+    if (!w) return InputError{file, where, "walker '" + ids[i] + "' is not in the stimulus set '" + set.name + "'"};
+    if (w->loop.skeleton.names != mannequin_skeleton().names)
+      return InputError{file, where, "walker '" + w->id + "' is not on the mannequin skeleton the weight groups refer to"};
+    if (w->loop.frame_count() < 3 || w->loop.frame_rate <= 0)
+      return InputError{file, where, "walker '" + w->id + "' has no loop"};
+    walkers.push_back(w);
+  }
+  return walkers;
+}
+
+std::vector<WalkerFeatures> features_of(const std::vector<const Walker*>& walkers, int samples, int threads) {
+  std::vector<WalkerFeatures> features(walkers.size());
+  parallel_for(static_cast<int>(walkers.size()), std::max(1, threads),
+               [&](int i, int) { features[i] = compute_features(*walkers[i], samples); });
+  return features;
+}
+
+}  // namespace
+
 Result<FitTable> fit_paper_table(const StimulusSet& set, const PerceptualMatrix& matrix, const std::string& matrix_file,
                                  const TableOptions& options) {
   const auto t0 = Clock::now();
-  std::vector<const Walker*> walkers;
-  for (size_t i = 0; i < matrix.walkers.size(); ++i) {
-    const Walker* w = set.find(matrix.walkers[i]);
-    if (!w)
-      return InputError{matrix_file, "key walkers[" + std::to_string(i) + "]",
-                        "walker '" + matrix.walkers[i] + "' is not in the stimulus set '" + set.name + "'"};
-    if (w->loop.skeleton.names != mannequin_skeleton().names)
-      return InputError{matrix_file, "key walkers[" + std::to_string(i) + "]",
-                        "walker '" + w->id + "' is not on the mannequin skeleton the weight groups refer to"};
-    if (w->loop.frame_count() < 3 || w->loop.frame_rate <= 0)
-      return InputError{matrix_file, "key walkers[" + std::to_string(i) + "]", "walker '" + w->id + "' has no loop"};
-    walkers.push_back(w);
-  }
+  auto walkers = resolve_walkers(set, matrix.walkers, matrix_file, "walkers");
+  if (!walkers) return walkers.error();
   std::vector<std::pair<int, int>> pairs;
   std::vector<double> target;
   int missing = 0;
-  const int W = static_cast<int>(walkers.size());
+  const int W = static_cast<int>(walkers->size());
   for (int a = 0; a < W; ++a)
     for (int b = a + 1; b < W; ++b) {
       if (!matrix.difference[a][b]) {
@@ -360,15 +618,43 @@ Result<FitTable> fit_paper_table(const StimulusSet& set, const PerceptualMatrix&
       target.push_back(*matrix.difference[a][b]);
     }
   if (pairs.size() < 4) return InputError{matrix_file, "key difference", "fewer than 4 present pairs to fit"};
-  std::vector<WalkerFeatures> features(W);
-  parallel_for(W, std::max(1, options.fit.threads), [&](int i, int) {
-    features[i] = compute_features(*walkers[i], options.samples);
-  });
+  const std::vector<WalkerFeatures> features = features_of(*walkers, options.samples, options.fit.threads);
   const double tf = since(t0);
   FitTable t = fit_table(features, pairs, target, mannequin_weight_groups(), options);
   t.walkers = matrix.walkers;
   t.missing_pairs = missing;
   t.noise_ceiling = matrix.noise_ceiling;
+  t.stimulus_set_hash = set.hash;
+  t.time.features = tf;
+  t.time.total += tf;
+  return t;
+}
+
+Result<FitTable> fit_trials_table(const StimulusSet& set, const ChoiceTrials& trials_in, const std::string& file,
+                                  FitModel model, const TableOptions& options) {
+  const auto t0 = Clock::now();
+  auto walkers = resolve_walkers(set, trials_in.walkers, file, "");
+  if (!walkers) return walkers.error();
+  const ChoiceTrials& trials = trials_in;
+  const PairCounts counts = count_pairs(trials);
+  if (counts.pairs.size() < 4) return InputError{file, "", "fewer than 4 walker pairs shown together to fit"};
+  const int W = static_cast<int>(walkers->size());
+  const int missing = W * (W - 1) / 2 - static_cast<int>(counts.pairs.size());
+  const std::vector<WalkerFeatures> features = features_of(*walkers, options.samples, options.choice.threads);
+  const double tf = since(t0);
+  FitTable t;
+  if (model == FitModel::choice) {
+    t = fit_choice_table(features, trials, mannequin_weight_groups(), options);
+  } else {
+    std::vector<double> target;
+    for (size_t p = 0; p < counts.pairs.size(); ++p)
+      target.push_back(1.0 - static_cast<double>(counts.chosen[p]) / counts.shown[p]);
+    t = fit_table(features, counts.pairs, target, mannequin_weight_groups(), options);
+    t.trials = static_cast<int>(trials.trials.size());
+    t.participants = static_cast<int>(trials.participants.size());
+  }
+  t.walkers = trials.walkers;
+  t.missing_pairs = missing;
   t.stimulus_set_hash = set.hash;
   t.time.features = tf;
   t.time.total += tf;

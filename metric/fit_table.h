@@ -1,8 +1,13 @@
 #pragma once
 // The paper's table (its Figure 5): every component set {angles, positions,
 // velocities, all three} × shaping {squared, Manhattan, sigmoid, sigmoid with a
-// fitted scale, power n} fitted to a perceptual matrix, with honest
-// generalisation (leave-one-walker-out CV) and bootstrap weight intervals.
+// fitted scale, power n}, fitted by one of two methods:
+//  - difference: the paper's least squares on D = 1 − chosen/shown per pair
+//    (fit.h), leave-one-walker-out CV, bootstrap over pairs;
+//  - choice: maximum likelihood of the trials' choices (choice_fit.h),
+//    participant-held-out CV, bootstrap over participants.
+// Both report weights raw and standardised, flag groups left out, weights not
+// identified and parameters at the edge of their search.
 #include <array>
 #include <functional>
 #include <optional>
@@ -10,45 +15,44 @@
 #include <utility>
 #include <vector>
 
+#include "metric/cell_tables.h"
+#include "metric/choice_fit.h"
+#include "metric/choice_trials.h"
 #include "metric/fit.h"
 #include "metric/metric.h"
 #include "metric/perceptual_matrix.h"
 
 namespace plm {
 
-struct FitCell {
-  std::string name;                   // "angles-sigmoid", "all-power", ...
-  std::vector<Component> components;  // 1 or 3
-  Shaping shaping = Shaping::squared;
-  bool fit_scale = false;             // sigmoid with a fitted scale s
-  // Results.
-  double n = 1.0;                     // power exponent (power cells)
-  std::vector<double> scales;         // per component, x/s (1 unless fitted)
-  std::vector<double> w;              // #components·#G weights, component-major
-  double c = 0.0;
-  double difference = 0, rmse = 0, pearson = 0, spearman = 0, cv_rmse = 0;
-  std::vector<double> predicted;      // #pairs model distances
-  std::vector<std::array<double, 2>> w_interval;  // bootstrap 95 % intervals (best cell only)
-};
+enum class FitModel { difference, choice };
+const char* to_string(FitModel m);
 
 struct TableTimings {
   double features = 0, precompute = 0, outer_tables = 0, align = 0, nnls = 0, cv = 0, bootstrap = 0, total = 0;
 };
 
 struct FitTable {
+  FitModel model = FitModel::difference;
   std::vector<std::string> walkers;
-  std::vector<std::pair<int, int>> pairs;  // present pairs a<b (walker indices)
-  std::vector<double> target;              // #pairs perceived differences
+  std::vector<std::pair<int, int>> pairs;  // pairs a<b (walker indices) the fit uses
+  std::vector<double> target;              // #pairs perceived differences D
   int missing_pairs = 0;
   std::vector<FitCell> cells;
-  int best = 0;     // lowest difference (the paper's choice)
-  int best_cv = 0;  // lowest CV RMSE
+  int best = 0;     // difference: lowest difference (the paper's choice); choice: lowest NLL
+  int best_cv = 0;  // lowest held-out criterion (CV RMSE or CV NLL)
   std::optional<double> noise_ceiling;
+  std::vector<std::string> notes;          // groups left out, parameters at bound, ...
   WeightGroups groups;
   std::string stimulus_set_hash;
   FitOptions options;
+  ChoiceFitOptions choice_options;
   int samples = 100;
   int bootstrap = 0;
+  std::string bootstrap_unit;              // "pairs" or "participants"
+  // Choice method: the trials and the reference levels of accuracy.
+  int trials = 0, participants = 0;
+  double chance_nll = 1.791759469228055;   // per trial, log 6
+  std::optional<double> agreement_ceiling; // share of trials whose chosen pair is the others' favourite
   TableTimings time;
 
   // The fitted metric of a cell, ready to save and load.
@@ -57,6 +61,7 @@ struct FitTable {
 
 struct TableOptions {
   FitOptions fit;
+  ChoiceFitOptions choice;
   int samples = 100;              // N per cycle
   bool cross_validate = true;
   int bootstrap = 200;            // resamples for the best cell (0 = none)
@@ -64,17 +69,22 @@ struct TableOptions {
   std::function<void(double)> progress;  // fraction done in [0, 1]
 };
 
-// The cell list of the table, unfitted.
-std::vector<FitCell> table_cells();
-
-// Fits the table for walkers with precomputed features.
+// The paper's method for walkers with precomputed features.
 //   features  #W, same N;  pairs/target as in FitTable
 FitTable fit_table(const std::vector<WalkerFeatures>& features, const std::vector<std::pair<int, int>>& pairs,
                    const std::vector<double>& target, const WeightGroups& groups, const TableOptions& options);
+
+// The choice method. trials' walker indices refer to features.
+FitTable fit_choice_table(const std::vector<WalkerFeatures>& features, const ChoiceTrials& trials,
+                          const WeightGroups& groups, const TableOptions& options);
 
 // Matches the matrix to the set (every matrix walker must be in it; error names
 // the walker), drops missing pairs, computes features and fits the table.
 Result<FitTable> fit_paper_table(const StimulusSet& set, const PerceptualMatrix& matrix, const std::string& matrix_file,
                                  const TableOptions& options);
+
+// The same from trials: `model` difference fits D computed from the trials.
+Result<FitTable> fit_trials_table(const StimulusSet& set, const ChoiceTrials& trials, const std::string& trials_file,
+                                  FitModel model, const TableOptions& options);
 
 }  // namespace plm

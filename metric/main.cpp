@@ -5,11 +5,13 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "metric/features.h"
 #include "metric/fit_table.h"
 #include "metric/motion_maps.h"
+#include "metric/parallel.h"
 #include "metric/report.h"
 #include "metric/table_output.h"
 #include "plm/version.h"
@@ -54,12 +56,21 @@ const plm::Walker* resolve_walker(const plm::StimulusSet& set, const std::string
 int main(int argc, char** argv) {
   CLI::App app{"plm-fit: fit the perceptual motion metric to a difference matrix (the paper's table)"};
   app.set_version_flag("--version", std::string("plm-fit ") + plm::kVersion);
-  std::string stimuli = "default21", matrix, out, method = "exact";
-  int starts = 1000, samples = 100, bootstrap = 200, threads = 2;
+  std::string stimuli = "default21", matrix, trials, out, method = "exact", model, cells;
+  int starts = 1000, samples = 100, bootstrap = 200, threads = plm::default_threads();
+  double lapse = -1.0;
   unsigned long long seed = 1;
   bool no_cv = false;
   app.add_option("--stimuli", stimuli, "stimulus set file or built-in name (default21)");
-  app.add_option("--matrix", matrix, "matrix.json from plm-analyze");
+  app.add_option("--matrix", matrix, "matrix.json from plm-analyze (the paper's difference method)");
+  app.add_option("--trials", trials, "tidy trial CSV from plm-analyze export (the choice method)");
+  app.add_option("--model", model,
+                 "choice, difference or both (default: choice with --trials, difference with --matrix only); "
+                 "difference without --matrix uses D from the trials")
+      ->check(CLI::IsMember({"choice", "difference", "both"}));
+  app.add_option("--lapse", lapse, "choice method: hold the lapse rate at this value (default: fitted in [0, 0.5])")
+      ->check(CLI::Range(0.0, 0.99));
+  app.add_option("--cells", cells, "comma-separated cells to fit (e.g. angles-manhattan,all-sigmoid; default all)");
   app.add_option("--out", out, "output directory");
   app.add_option("--starts", starts, "random starts per fit")->check(CLI::Range(1, 1000000));
   app.add_option("--seed", seed, "random seed (recorded in the outputs)");
@@ -67,7 +78,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"exact", "gd"}));
   app.add_option("--samples", samples, "samples per gait cycle N")->check(CLI::Range(4, 1000));
   app.add_option("--bootstrap", bootstrap, "bootstrap resamples for the best cell")->check(CLI::Range(0, 100000));
-  app.add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
+  app.add_option("--threads", threads, "worker threads (default: the machine's cores)")->check(CLI::Range(1, 256));
   app.add_flag("--no-cv", no_cv, "skip leave-one-walker-out cross-validation");
 
   auto* compare = app.add_subcommand("compare", "distance of two walkers under a metric file");
@@ -114,8 +125,8 @@ int main(int argc, char** argv) {
     if (!bad.empty()) return fail({metric_path, "key skeleton", bad});
     int phase = 0;
     const double d = metric->clip_distance(metric->prepare(*a), metric->prepare(*b), &phase);
-    std::printf("%s %s %.6f (best phase %d of %d samples)\n", a->id.c_str(), b->id.c_str(), d, phase,
-                metric->samples());
+    std::printf("%s %s %.6f (best phase %d of %d samples; calibrated to D: %.4f)\n", a->id.c_str(), b->id.c_str(), d,
+                phase, metric->samples(), metric->calibrated(d));
     return 0;
   }
 
@@ -133,20 +144,38 @@ int main(int argc, char** argv) {
     return 0;
   }
 
-  if (matrix.empty() || out.empty()) {
-    std::fprintf(stderr, "plm-fit: --matrix and --out are required (see --help)\n");
+  if ((matrix.empty() && trials.empty()) || out.empty()) {
+    std::fprintf(stderr, "plm-fit: --out and --matrix or --trials are required (see --help)\n");
     return 2;
   }
-  auto m = plm::load_perceptual_matrix(matrix);
-  if (!m) return fail(m.error());
+  if (model.empty()) model = trials.empty() ? "difference" : "choice";
+  if (model != "difference" && trials.empty()) {
+    std::fprintf(stderr, "plm-fit: --model %s needs --trials (the tidy CSV of plm-analyze export)\n", model.c_str());
+    return 2;
+  }
   plm::TableOptions opt;
   opt.fit.starts = starts;
   opt.fit.seed = seed;
   opt.fit.threads = threads;
   opt.fit.method = method == "gd" ? plm::FitMethod::gd : plm::FitMethod::exact;
+  opt.choice.starts = starts;
+  opt.choice.seed = seed;
+  opt.choice.threads = threads;
+  opt.choice.lapse = lapse;
   opt.samples = samples;
   opt.bootstrap = bootstrap;
   opt.cross_validate = !no_cv;
+  for (size_t a = 0; a < cells.size();) {
+    const size_t b = std::min(cells.find(',', a), cells.size());
+    if (b > a) opt.cells.push_back(cells.substr(a, b - a));
+    a = b + 1;
+  }
+  std::string unknown;
+  if (!opt.cells.empty() && plm::select_cells(opt.cells, &unknown).empty()) {
+    std::fprintf(stderr, "plm-fit: --cells: no cell '%s' (cells are <angles|positions|velocities|all>-"
+                 "<squared|manhattan|sigmoid|sigmoid-s|power>)\n", unknown.c_str());
+    return 2;
+  }
   // A progress bar only where someone watches it: stderr on a terminal.
   if (isatty(STDERR_FILENO))
     opt.progress = [](double f) {
@@ -156,18 +185,47 @@ int main(int argc, char** argv) {
       if (f >= 1.0) std::fprintf(stderr, "\r%*s\r", w + 8, "");
       std::fflush(stderr);
     };
-  auto table = plm::fit_paper_table(*set, *m, matrix, opt);
-  if (!table) return fail(table.error());
-  std::printf("%s", plm::table_text(*table).c_str());
-  std::printf("left out %d missing pairs; fitted %zu pairs\n", table->missing_pairs, table->pairs.size());
-  const auto& t = table->time;
-  std::printf("time: features %.2fs, precompute %.2fs, outer tables %.2fs, align %.2fs, nnls %.2fs, cv %.2fs, "
-              "bootstrap %.2fs, total %.2fs\n",
-              t.features, t.precompute, t.outer_tables, t.align, t.nnls, t.cv, t.bootstrap, t.total);
+  std::vector<plm::FitTable> tables;
+  std::optional<plm::ChoiceTrials> loaded;
+  if (!trials.empty()) {
+    auto t = plm::load_choice_trials(trials);
+    if (!t) return fail(t.error());
+    auto r = plm::reindex_walkers(*t, set->ids(), trials);
+    if (!r) return fail(r.error());
+    loaded = std::move(*r);
+  }
+  if (model == "difference" || model == "both") {
+    if (!matrix.empty()) {
+      auto m = plm::load_perceptual_matrix(matrix);
+      if (!m) return fail(m.error());
+      auto table = plm::fit_paper_table(*set, *m, matrix, opt);
+      if (!table) return fail(table.error());
+      tables.push_back(std::move(*table));
+    } else {
+      auto table = plm::fit_trials_table(*set, *loaded, trials, plm::FitModel::difference, opt);
+      if (!table) return fail(table.error());
+      tables.push_back(std::move(*table));
+    }
+  }
+  if (model == "choice" || model == "both") {
+    auto table = plm::fit_trials_table(*set, *loaded, trials, plm::FitModel::choice, opt);
+    if (!table) return fail(table.error());
+    tables.push_back(std::move(*table));
+  }
+  std::vector<const plm::FitTable*> ptrs;
+  for (const plm::FitTable& table : tables) {
+    std::printf("%s", plm::table_text(table).c_str());
+    std::printf("left out %d missing pairs; fitted %zu pairs\n", table.missing_pairs, table.pairs.size());
+    const auto& t = table.time;
+    std::printf("time: features %.2fs, precompute %.2fs, outer tables %.2fs, align %.2fs, nnls %.2fs, cv %.2fs, "
+                "bootstrap %.2fs, total %.2fs\n\n",
+                t.features, t.precompute, t.outer_tables, t.align, t.nnls, t.cv, t.bootstrap, t.total);
+    ptrs.push_back(&table);
+  }
   std::vector<plm::WalkerFeatures> features;
-  for (const std::string& id : table->walkers) features.push_back(plm::compute_features(*set->find(id), samples));
-  plm::Status s = plm::write_fit_outputs(*table, features, out);
+  for (const std::string& id : tables[0].walkers) features.push_back(plm::compute_features(*set->find(id), samples));
+  plm::Status s = plm::write_fit_outputs(ptrs, features, out);
   if (!s) return fail(s.error());
-  std::printf("wrote %s/table.md, table.csv, table.json, metrics/*.json, report.html\n", out.c_str());
+  std::printf("wrote %s/report.html, table files and metrics/ (%s)\n", out.c_str(), model.c_str());
   return 0;
 }

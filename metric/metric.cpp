@@ -59,7 +59,7 @@ double Metric::frame_distance(const Walker& a, int frame_a, const Walker& b, int
   const WalkerFeatures fb = frame_features(b, frame_b);
   if (fa.samples == 0 || fb.samples == 0) return std::numeric_limits<double>::quiet_NaN();
   std::vector<double> x(fa.rotations[0].size());
-  return c + sample_distance(*this, fa, 0, fb, 0, x);
+  return sample_distance(*this, fa, 0, fb, 0, x);
 }
 
 WalkerFeatures Metric::prepare(const Walker& w) const { return compute_features(w, samples_per_cycle); }
@@ -78,7 +78,7 @@ double Metric::clip_distance(const WalkerFeatures& a, const WalkerFeatures& b, i
     for (int j = 0; j < n; ++j) D(i, j) = sample_distance(*this, a, i, b, j, x);
   const PhaseAlignment best = best_cyclic_phase(D);
   if (best_phase) *best_phase = best.phase;
-  return c + best.mean;
+  return best.mean;
 }
 
 double Metric::aligned_distance(const WalkerFeatures& a, const WalkerFeatures& b, int phase) const {
@@ -87,7 +87,7 @@ double Metric::aligned_distance(const WalkerFeatures& a, const WalkerFeatures& b
   std::vector<double> x(a.rotations[0].size());
   double s = 0.0;
   for (int i = 0; i < n; ++i) s += sample_distance(*this, a, i, b, ((i + phase) % n + n) % n, x);
-  return c + s / n;
+  return s / n;
 }
 
 }  // namespace plm

@@ -1,8 +1,10 @@
 #pragma once
 // A fitted perceptual motion metric (the paper's section 5): a sum of terms,
 // each one component (angles, positions, velocities) with a shaping function
-// and one weight per joint group, plus a constant c. Loaded from and saved to
-// a metric file (JSON, docs/plm-fit.md); callable on frames and on clips.
+// and one weight per joint group. It is a metric: d(a, a) = 0 and d >= 0. The
+// fit's calibration to the perceived difference D (D ≈ c + slope·d) is kept
+// beside it, never added to a distance. Loaded from and saved to a metric file
+// (JSON, docs/plm-fit.md); callable on frames and on clips.
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -48,7 +50,7 @@ class Metric {
   Status save(const std::string& path) const;
   nlohmann::json to_json() const;
 
-  // Weighted frame distance c + Σ_terms Σ_g w_g Σ_{k∈g} F(x_k) between frame
+  // Weighted frame distance Σ_terms Σ_g w_g Σ_{k∈g} F(x_k) between frame
   // frame_a of a's loop and frame frame_b of b's loop (indices wrap). Positions
   // by FK in the display frame; velocities by periodic central differences at
   // each clip's own frame rate.
@@ -67,7 +69,9 @@ class Metric {
 
   // Contents.
   std::vector<MetricTerm> terms;
-  double c = 0.0;
+  // Calibration to the perceived difference: D ≈ calibration_c + calibration_slope·d.
+  double calibration_c = 0.0, calibration_slope = 1.0;
+  double calibrated(double d) const { return calibration_c + calibration_slope * d; }
   WeightGroups groups = mannequin_weight_groups();
   std::vector<std::string> skeleton_joints;  // joint names; empty = the mannequin
   int samples_per_cycle = 100;               // N

@@ -1,7 +1,9 @@
+// Version 1 files (a top-level "c" that the distance used to include) load
+// with that c read as the calibration: the distance itself has d(a, a) = 0.
 // Metric files (JSON, docs/plm-fit.md):
-//   {"format":"plm-metric","version":1,
+//   {"format":"plm-metric","version":2,
 //    "terms":[{"component":"angles","shaping":"sigmoid","n":1,"scale":1,"weights":{"head":0.1,...}}],
-//    "c":0.2, "groups":{"head":["head"],...}, "skeleton":"mannequin" | [joint names],
+//    "calibration":{"c":0.2,"slope":1}, "groups":{"head":["head"],...}, "skeleton":"mannequin" | [joint names],
 //    "samples_per_cycle":100, "stimulus_set_hash":"...", "fit":{"difference":..,"rmse":..,...}}
 #include <cmath>
 #include <fstream>
@@ -44,13 +46,14 @@ namespace {
 ojson to_ordered(const Metric& m) {
   ojson j;
   j["format"] = "plm-metric";
-  j["version"] = 1;
+  j["version"] = 2;
   const std::vector<std::string> names = m.joint_names();
   if (is_mannequin(m.skeleton_joints)) j["skeleton"] = "mannequin";
   else j["skeleton"] = m.skeleton_joints;
   j["samples_per_cycle"] = m.samples_per_cycle;
   j["stimulus_set_hash"] = m.stimulus_set_hash;
-  j["c"] = m.c;
+  j["calibration"] = {{"c", m.calibration_c}, {"slope", m.calibration_slope},
+                      {"meaning", "perceived difference D = 1 - chosen/shown is about c + slope * d; never part of d"}};
   ojson terms = ojson::array();
   for (const MetricTerm& t : m.terms) {
     ojson jt;
@@ -116,8 +119,10 @@ Result<Metric> parse_metric(const ojson& j, const std::string& file) {
   auto err = [&](const std::string& key, const std::string& msg) { return InputError{file, "key " + key, msg}; };
   if (!j.is_object()) return InputError{file, "", "metric file must hold a JSON object"};
   if (!j.contains("format") || j["format"] != "plm-metric") return err("format", "expected \"plm-metric\"");
-  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != 1)
-    return err("version", "unsupported version (expected 1)");
+  if (!j.contains("version") || !j["version"].is_number_integer() ||
+      (j["version"].get<int>() != 1 && j["version"].get<int>() != 2))
+    return err("version", "unsupported version (expected 1 or 2)");
+  const int version = j["version"].get<int>();
   Metric m;
   // Skeleton: "mannequin" or a list of joint names.
   if (j.contains("skeleton")) {
@@ -163,9 +168,21 @@ Result<Metric> parse_metric(const ojson& j, const std::string& file) {
   } else if (!m.skeleton_joints.empty()) {
     return err("groups", "required when the skeleton is not the mannequin");
   }
-  if (!j.contains("c") || !j["c"].is_number() || !std::isfinite(j["c"].get<double>()))
-    return err("c", "expected a finite number");
-  m.c = j["c"].get<double>();
+  if (version == 1) {
+    if (!j.contains("c") || !j["c"].is_number() || !std::isfinite(j["c"].get<double>()))
+      return err("c", "expected a finite number");
+    m.calibration_c = j["c"].get<double>();
+  } else if (j.contains("calibration")) {
+    const auto& cal = j["calibration"];
+    if (!cal.is_object()) return err("calibration", "expected {\"c\": number, \"slope\": number}");
+    for (const char* k : {"c", "slope"}) {
+      if (!cal.contains(k)) continue;
+      if (!cal[k].is_number() || !std::isfinite(cal[k].get<double>()))
+        return err(std::string("calibration.") + k, "expected a finite number");
+    }
+    m.calibration_c = cal.value("c", 0.0);
+    m.calibration_slope = cal.value("slope", 1.0);
+  }
   if (j.contains("samples_per_cycle")) {
     if (!j["samples_per_cycle"].is_number_integer() || j["samples_per_cycle"].get<int>() < 2 ||
         j["samples_per_cycle"].get<int>() > 100000)

@@ -1,6 +1,7 @@
 #include "metric/report.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -83,40 +84,152 @@ std::string html_escape(const std::string& s) {
 
 }  // namespace
 
-Status write_fit_outputs(const FitTable& t, const std::vector<WalkerFeatures>& features, const std::string& dir) {
+namespace {
+
+// Table files and metric files of one method: the paper's under the historical
+// names (table.*, metrics/<cell>.json), the choice model's beside them
+// (choice-table.*, metrics/choice/<cell>.json).
+Status write_method_files(const FitTable& t, const std::string& dir) {
+  const bool choice = t.model == FitModel::choice;
+  const std::string stem = choice ? "choice-table" : "table";
+  const std::string metrics = dir + (choice ? "/metrics/choice" : "/metrics");
+  std::error_code ec;
+  fs::create_directories(metrics, ec);
+  if (ec) return InputError{metrics, "", "cannot create directory: " + ec.message()};
+  for (auto [name, text] : std::vector<std::pair<std::string, std::string>>{
+           {".md", table_markdown(t)}, {".csv", table_csv(t)}, {".txt", table_text(t)},
+           {".json", table_json(t).dump(2) + "\n"}}) {
+    Status s = write_text(dir + "/" + stem + name, text);
+    if (!s) return s;
+  }
+  for (size_t i = 0; i < t.cells.size(); ++i) {
+    Status s = t.metric(static_cast<int>(i)).save(metrics + "/" + t.cells[i].name + ".json");
+    if (!s) return s;
+  }
+  return Ok{};
+}
+
+std::string num(double x, const char* f) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, x);
+  return b;
+}
+
+// One row per cell, both methods side by side where both ran.
+std::string side_by_side(const FitTable* d, const FitTable* c) {
+  const FitTable& any = d ? *d : *c;
+  std::ostringstream h;
+  h << "<table><tr><th>cell</th>";
+  if (d) h << "<th>difference</th><th>CV RMSE</th><th>Δ CV RMSE [95 %]</th><th>r (D)</th>";
+  if (c) h << "<th>NLL</th><th>AIC</th><th>CV NLL / trial</th><th>Δ CV NLL [95 %]</th><th>accuracy</th><th>CV accuracy</th><th>lapse</th><th>r (D)</th><th>ρ (D)</th>";
+  h << "</tr>";
+  for (size_t i = 0; i < any.cells.size(); ++i) {
+    const std::string name = any.cells[i].name;
+    h << "<tr><td style=\"text-align:left\">" << html_escape(name) << "</td>";
+    if (d) {
+      const FitCell& x = d->cells[i];
+      const bool best = static_cast<int>(i) == d->best;
+      h << "<td>" << (best ? "<b>" : "") << num(x.difference, "%.3f") << (best ? "</b>" : "") << "</td><td>"
+        << num(x.cv_rmse, "%.4f") << "</td><td>" << num(x.delta, "%+.4f") << " [" << num(x.delta_interval[0], "%+.4f")
+        << ", " << num(x.delta_interval[1], "%+.4f") << "]</td><td>" << num(x.pearson, "%.3f") << "</td>";
+    }
+    if (c) {
+      const FitCell& x = c->cells[i];
+      const bool best = static_cast<int>(i) == c->best;
+      h << "<td>" << num(x.nll, "%.1f") << "</td><td>" << (best ? "<b>" : "") << num(x.aic, "%.1f")
+        << (best ? "</b>" : "") << "</td><td>" << num(x.cv_nll, "%.4f") << " ± " << num(x.cv_nll_se, "%.4f")
+        << "</td><td>" << num(x.delta, "%+.4f") << " [" << num(x.delta_interval[0], "%+.4f") << ", "
+        << num(x.delta_interval[1], "%+.4f") << "]</td><td>" << num(x.accuracy, "%.3f") << "</td><td>"
+        << num(x.cv_accuracy, "%.3f") << "</td><td>" << num(x.lapse, "%.3f") << (x.lapse_at_bound ? " (at bound)" : "")
+        << "</td><td>" << num(x.pearson, "%.3f") << "</td><td>" << num(x.spearman, "%.3f") << "</td>";
+    }
+    h << "</tr>";
+  }
+  h << "</table>";
+  return h.str();
+}
+
+// Calibration of the choice model: predicted probability bins (x) against the
+// observed choice rate (y); a calibrated model lies on the identity line.
+Status calibration_figure(const FitCell& c, const std::string& png) {
+  std::vector<double> x, y;
+  for (const auto& b : c.calibration)
+    if (b[2] > 0) x.push_back(b[0]), y.push_back(b[1]);
+  return write_png_rgb(png, 240, 240, scatter_rgb(x, y, 240, 240));
+}
+
+}  // namespace
+
+Status write_fit_outputs(const std::vector<const FitTable*>& tables, const std::vector<WalkerFeatures>& features,
+                         const std::string& dir) {
   std::error_code ec;
   for (const std::string& d : {dir, dir + "/metrics", dir + "/figures", dir + "/figures/maps"}) {
     fs::create_directories(d, ec);
     if (ec) return InputError{d, "", "cannot create directory: " + ec.message()};
   }
-  for (auto [name, text] : std::vector<std::pair<std::string, std::string>>{
-           {"table.md", table_markdown(t)}, {"table.csv", table_csv(t)}, {"table.txt", table_text(t)},
-           {"table.json", table_json(t).dump(2) + "\n"}}) {
-    Status s = write_text(dir + "/" + name, text);
+  const FitTable* diff = nullptr;
+  const FitTable* choice = nullptr;
+  for (const FitTable* t : tables) (t->model == FitModel::choice ? choice : diff) = t;
+  if (!diff && !choice) return InputError{dir, "", "nothing to write"};
+  for (const FitTable* t : tables) {
+    Status s = write_method_files(*t, dir);
     if (!s) return s;
   }
+  const FitTable& t = diff ? *diff : *choice;
   std::ostringstream html;
   html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>plm-fit report</title><style>"
-          "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;font-size:12px}"
+          "body{font-family:sans-serif;margin:2em;max-width:80em}table{border-collapse:collapse;font-size:12px}"
           "td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}figure{display:inline-block;margin:4px}"
-          "figcaption{font-size:11px;text-align:center}pre{font-size:11px}</style></head><body>";
-  html << "<h1>plm-fit: perceptual metric fit</h1><p>" << t.pairs.size() << " pairs (" << t.missing_pairs
-       << " missing), " << t.walkers.size() << " walkers, N = " << t.samples << " samples per cycle, "
-       << t.options.starts << " starts, seed " << t.options.seed << ". Best by difference: <b>"
-       << (t.cells.empty() ? "" : t.cells[t.best].name) << "</b>; best by cross-validated RMSE: <b>"
-       << (t.cells.empty() ? "" : t.cells[t.best_cv].name) << "</b>.";
-  if (t.noise_ceiling) html << " Noise ceiling (split-half, Spearman–Brown): " << *t.noise_ceiling << ".";
-  html << "</p><h2>Table</h2><pre>" << html_escape(table_text(t)) << "</pre><h2>Predicted vs perceived</h2>";
-  for (size_t i = 0; i < t.cells.size(); ++i) {
-    const FitCell& c = t.cells[i];
-    Status s = t.metric(static_cast<int>(i)).save(dir + "/metrics/" + c.name + ".json");
+          "figcaption{font-size:11px;text-align:center}pre{font-size:11px;overflow-x:auto}</style></head><body>";
+  html << "<h1>plm-fit: perceptual metric fit</h1><p>" << t.walkers.size() << " walkers, " << t.pairs.size()
+       << " pairs (" << t.missing_pairs << " missing), N = " << t.samples << " samples per cycle.";
+  if (diff)
+    html << " <b>Difference method</b> (the paper's: least squares on D = 1 − chosen/shown): best by difference <b>"
+         << html_escape(diff->cells[diff->best].name) << "</b>, by cross-validated RMSE <b>"
+         << html_escape(diff->cells[diff->best_cv].name) << "</b>.";
+  if (choice) {
+    html << " <b>Choice method</b> (maximum likelihood of each trial's chosen pair): " << choice->trials
+         << " trials of " << choice->participants << " participants; best by AIC <b>"
+         << html_escape(choice->cells[choice->best].name) << "</b>, by participant-held-out NLL <b>"
+         << html_escape(choice->cells[choice->best_cv].name) << "</b>. Chance: NLL " << num(choice->chance_nll, "%.4f")
+         << " per trial, accuracy " << num(1.0 / 6.0, "%.3f");
+    if (choice->agreement_ceiling)
+      html << "; the participants' own agreement (the others' favourite pair chosen) " << num(*choice->agreement_ceiling, "%.3f");
+    html << ".";
+  }
+  if (t.noise_ceiling) html << " Noise ceiling of D (split-half, Spearman–Brown): " << num(*t.noise_ceiling, "%.3f") << ".";
+  html << "</p><p>Δ compares each cell with the held-out best, with a 95 % bootstrap interval (walkers for the "
+          "difference method, participants for the choice method): an interval containing 0 is no real difference. "
+          "Weights marked <code>?</code> are not identified (bootstrap interval wider than "
+       << num(kNotIdentifiedFactor, "%.0f")
+       << "× the weight); <code>out</code> groups carry no difference between walkers and were left out; "
+          "“at bound” marks a parameter at the edge of its search range.</p>";
+  html << "<h2>Both methods, cell by cell</h2>" << side_by_side(diff, choice);
+  for (const FitTable* m : {diff, choice}) {
+    if (!m) continue;
+    html << "<h2>" << (m == choice ? "Choice method" : "Difference method") << ": table and weights</h2><pre>"
+         << html_escape(table_text(*m)) << "</pre>";
+  }
+  if (choice && !choice->cells.empty()) {
+    const FitCell& b = choice->cells[choice->best];
+    const std::string png = dir + "/figures/calibration-" + b.name + ".png";
+    Status s = calibration_figure(b, png);
     if (!s) return s;
-    const std::string png = dir + "/figures/scatter-" + c.name + ".png";
-    s = write_png_rgb(png, 200, 200, scatter_rgb(c.predicted, t.target, 200, 200));
-    if (!s) return s;
-    char cap[128];
-    std::snprintf(cap, sizeof cap, "%s: r = %.3f, RMSE = %.4f", c.name.c_str(), c.pearson, c.rmse);
-    html << img_tag(png, cap);
+    html << "<h2>Calibration of the choice model</h2>"
+         << img_tag(png, b.name + ": predicted choice probability (x, ten bins) vs observed choice rate (y)");
+  }
+  html << "<h2>Predicted vs perceived D</h2>";
+  for (const FitTable* m : {diff, choice}) {
+    if (!m) continue;
+    for (const FitCell& c : m->cells) {
+      const std::string png = dir + "/figures/scatter-" + std::string(m == choice ? "choice-" : "") + c.name + ".png";
+      Status s = write_png_rgb(png, 200, 200, scatter_rgb(c.predicted, m->target, 200, 200));
+      if (!s) return s;
+      char cap[160];
+      std::snprintf(cap, sizeof cap, "%s (%s): x model, y D; r = %.3f, RMSE = %.4f", c.name.c_str(),
+                    to_string(m->model), c.pearson, c.rmse);
+      html << img_tag(png, cap);
+    }
   }
   // Motion maps for the perceived most different and most similar pairs.
   if (!features.empty() && !t.pairs.empty()) {

@@ -18,6 +18,9 @@ std::string base64(const std::string& bytes);
 // metrics/<cell>.json, figures/scatter-<cell>.png, figures/maps/*.png (for the
 // most and least different perceived pairs) and report.html.
 //   features  #walkers, as fitted (for the motion maps); may be empty
-Status write_fit_outputs(const FitTable& table, const std::vector<WalkerFeatures>& features, const std::string& dir);
+// With both methods' tables, the report puts them side by side; the choice
+// table's files are choice-table.* and metrics/choice/<cell>.json.
+Status write_fit_outputs(const std::vector<const FitTable*>& tables, const std::vector<WalkerFeatures>& features,
+                         const std::string& dir);
 
 }  // namespace plm

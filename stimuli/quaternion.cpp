@@ -6,8 +6,11 @@
 namespace plm {
 
 double angle_between(const Quat& a, const Quat& b) {
-  const double d = std::abs(a.coeffs().dot(b.coeffs()));
-  return 2.0 * std::acos(std::min(1.0, d));
+  // The rotation angle of a⁻¹b from its vector and scalar parts: atan2 is exact
+  // near 0, where matched poses are (acos of a dot product near 1 loses half the
+  // digits: 1e-8 rad would read as 0 or 2e-8). |w| takes the shorter way round.
+  const Quat r = a.conjugate() * b;
+  return 2.0 * std::atan2(r.vec().norm(), std::abs(r.w()));
 }
 
 double rotation_angle(const Quat& q) { return angle_between(q, Quat::Identity()); }

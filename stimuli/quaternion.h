@@ -9,8 +9,9 @@ namespace plm {
 using Vec3 = Eigen::Vector3d;
 using Quat = Eigen::Quaterniond;
 
-// Angle between two rotations (DESIGN: θ = 2·acos(min(1, |q1·q2|))), radians
-// in [0, π]. q and −q are the same rotation, hence the absolute value.
+// Angle between two rotations: the rotation angle of a⁻¹b, radians in [0, π],
+// as 2·atan2(|vec(a⁻¹b)|, |w(a⁻¹b)|), exact near 0 (docs/definitions in
+// docs/plm-fit.md). q and −q are the same rotation, hence the absolute value.
 double angle_between(const Quat& a, const Quat& b);
 
 // Rotation angle of q itself, in [0, π].

@@ -1,7 +1,8 @@
 # Analysis tests: maths on planted truths, databases built through the schema
 # layer, the real plm-analyze executable, and the report in headless Chromium.
 set(PLM_ANALYSIS_TEST_SOURCES
-  ${CMAKE_CURRENT_SOURCE_DIR}/maths_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sim_study.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/maths_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/triangle_null_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/sim_study.cpp)
 foreach(f study_test.cpp cli_test.cpp figures_test.cpp)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${f})
     list(APPEND PLM_ANALYSIS_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${f})

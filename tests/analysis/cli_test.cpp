@@ -171,4 +171,43 @@ TEST(Cli, OutputsFollowTheContract) {
   const auto m2 = nlohmann::json::parse(slurp(d.file("merged/matrix.json")));
   EXPECT_EQ(m2["difference"], m["difference"]);
   EXPECT_EQ(m2["kmeans"], m["kmeans"]);
+  EXPECT_EQ(m2["triangle_inequality"], m["triangle_inequality"]);  // the null too: same seed, same trials
+  EXPECT_EQ(m["triangle_inequality"]["null_permutations"], 200);   // the default
+}
+
+TEST(Cli, TriangleInequalityBesideItsNull) {
+  TempDir d;
+  for (int p = 0; p < 4; ++p) good_session(d, "P" + std::to_string(p) + ".sqlite", "P" + std::to_string(p));
+  const std::string out = d.file("results");
+  const RunResult r = run_analyze(d, q(d.path.string()) + " --out " + q(out) + " --seed 9 --triangle-null 60");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("random answers on the same trials"), std::string::npos) << r.out;
+  const auto m = nlohmann::json::parse(slurp(out + "/matrix.json"));
+  const auto& t = m["triangle_inequality"];
+  // The old keys keep their meaning; the null sits beside them.
+  ASSERT_TRUE(t["satisfied"].is_number_integer());
+  ASSERT_TRUE(t["total"].is_number_integer());
+  EXPECT_DOUBLE_EQ(t["fraction"].get<double>(), t["satisfied"].get<double>() / t["total"].get<double>());
+  ASSERT_TRUE(t["null_fraction"].is_number()) << t.dump();
+  ASSERT_TRUE(t["null_interval"].is_array());
+  ASSERT_EQ(t["null_interval"].size(), 2u);
+  const double lo = t["null_interval"][0], hi = t["null_interval"][1], nf = t["null_fraction"];
+  EXPECT_LE(lo, nf);
+  EXPECT_LE(nf, hi);
+  EXPECT_LE(hi, 1.0);
+  EXPECT_EQ(t["null_permutations"], 60);
+  const double p = t["null_p"];
+  EXPECT_GE(p, 1.0 / 61);  // the +1 correction: never 0
+  EXPECT_LE(p, 1.0);
+  // summary.json carries the same figures.
+  const auto s = nlohmann::json::parse(slurp(out + "/summary.json"));
+  for (const char* k : {"satisfied", "total", "fraction", "null_fraction", "null_interval", "null_permutations", "null_p"})
+    EXPECT_EQ(s["triangle_inequality"][k], t[k]) << k;
+  EXPECT_EQ(s["triangle_inequality"]["null_seed"], 9 + 3);
+  EXPECT_EQ(s["options"]["triangle_null_permutations"], 60);
+  const std::string html = slurp(out + "/report.html");
+  EXPECT_NE(html.find("under random answers on the same trials"), std::string::npos);
+  EXPECT_NE(html.find("60 permutations"), std::string::npos);
+  // Out of range: bad usage.
+  EXPECT_EQ(run_analyze(d, q(d.path.string()) + " --out " + q(d.file("o")) + " --triangle-null 0").code, 2);
 }

@@ -108,8 +108,9 @@ TEST(Study, HandCountedDatabaseGivesExactMatrix) {
   for (auto it = m.begin(); it != m.end(); ++it) keys.insert(it.key());
   for (const auto& k : contract) EXPECT_TRUE(keys.count(k)) << k;
   for (const auto& k : keys) EXPECT_TRUE(contract.count(k) || extras.count(k)) << "unexpected key " << k;
-  EXPECT_EQ(m["triangle_inequality"].size(), 3u);
-  for (const char* k : {"satisfied", "total", "fraction"}) EXPECT_TRUE(m["triangle_inequality"].contains(k)) << k;
+  EXPECT_EQ(m["triangle_inequality"].size(), 7u);
+  for (const char* k : {"satisfied", "total", "fraction", "null_fraction", "null_interval", "null_permutations", "null_p"})
+    EXPECT_TRUE(m["triangle_inequality"].contains(k)) << k;
   for (const char* k : {"order", "scores", "explained_variance"}) EXPECT_TRUE(m["pca"].contains(k)) << k;
   for (const char* k : {"labels", "membership", "seed"}) EXPECT_TRUE(m["kmeans"].contains(k)) << k;
   EXPECT_EQ(m["walkers"], nlohmann::json({"W0", "W1", "W2", "W3", "W4"}));
@@ -130,6 +131,30 @@ TEST(Study, HandCountedDatabaseGivesExactMatrix) {
   std::getline(in, row0);
   EXPECT_EQ(header, "walker,W0,W1,W2,W3,W4");
   EXPECT_EQ(row0, "W0,0,0.3333333333,1,1,");  // the missing cell is empty
+}
+
+TEST(Study, ReportReadsTheTriangleAgainstItsNull) {
+  TempDir d;
+  Pipeline p = run({write(d, "p1.sqlite", "P01", kHand)});
+  const pa::InclusionOptions inc;
+  const pa::AnalysisOptions opt;
+  // The three readings: inside the null, above it, below it.
+  struct Case { double observed, null, lo, hi, p; const char* says; };
+  const Case cases[] = {{0.986, 0.979, 0.971, 0.986, 0.21, "97.9 % [97.1, 98.6] (p = 0.210, 200 permutations): random answers do as well"},
+                        {0.995, 0.979, 0.971, 0.986, 0.005, "(p = 0.005, 200 permutations): above what random answers give"},
+                        {0.988, 1.0, 1.0, 1.0, 1.0, "100.0 % in all 200 permutations (p = 1.000): below random answers"}};
+  for (const Case& c : cases) {
+    p.a.triangle.fraction = c.observed;
+    p.a.triangle_null.permutations = 200;
+    p.a.triangle_null.fraction = c.null;
+    p.a.triangle_null.lo = c.lo;
+    p.a.triangle_null.hi = c.hi;
+    p.a.triangle_null.p = c.p;
+    p.a.triangle_null.fractions = {c.lo, c.null, c.hi};
+    const std::string html = pa::report_html(pa::AnalysedStudy{p.study, p.sel, p.a, inc, opt}, {});
+    EXPECT_NE(html.find("under random answers on the same trials"), std::string::npos);
+    EXPECT_NE(html.find(c.says), std::string::npos) << c.says;
+  }
 }
 
 TEST(Study, SameSessionTwiceCountsOnce) {

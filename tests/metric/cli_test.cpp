@@ -2,6 +2,7 @@
 // a small real fit writes the table, metric files and report.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -198,3 +199,86 @@ TEST(PlmFitCli, CompareBakesBvhFilesOnTheFly) {
 }
 
 }  // namespace
+
+namespace {
+
+// A tidy trial CSV over default21: `n` trials of random quadruples, each
+// answered with the pair of the two lowest ids (a made-up but consistent rule).
+std::string trials_csv(int n) {
+  std::vector<std::string> ids;
+  for (int i = 1; i <= 14; ++i) ids.push_back("M" + std::to_string(i));
+  for (int i = 1; i <= 7; ++i) ids.push_back("F" + std::to_string(i));
+  std::string s = "session_uuid,participant,trial,attempt,outcome,top_left,top_right,bottom_left,bottom_right,"
+                  "chosen_1,chosen_2,rt_ms,first_click_ms,dropped_frames,practice,session_status,input_method\n";
+  unsigned x = 7;
+  for (int t = 0; t < n; ++t) {
+    int w[4];
+    for (int k = 0; k < 4; ++k) {
+      bool again;
+      do {
+        x = x * 1103515245u + 12345u;
+        w[k] = static_cast<int>((x >> 16) % 21);
+        again = false;
+        for (int j = 0; j < k; ++j) again = again || w[j] == w[k];
+      } while (again);
+    }
+    int lo[4] = {w[0], w[1], w[2], w[3]};
+    std::sort(lo, lo + 4);
+    s += "u1,P" + std::to_string(t % 5) + "," + std::to_string(t + 1) + ",1,answered";
+    for (int k = 0; k < 4; ++k) s += "," + ids[w[k]];
+    s += "," + ids[lo[0]] + "," + ids[lo[1]] + ",1200.0,700.0,0,0,completed,simulated\n";
+  }
+  return s;
+}
+
+TEST(PlmFitCli, ChoiceModelFromTrialsWritesBothMethodsSideBySide) {
+  const fs::path csv = temp("trials.csv");
+  write(csv, trials_csv(300));
+  const fs::path out = temp("fit-choice");
+  const CliRun r = run("--trials " + csv.string() + " --model both --cells angles-manhattan,positions-power --out " +
+                       out.string() + " --starts 10 --samples 16 --bootstrap 5 --no-cv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("method: choice"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("method: difference"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("angles-sigmoid"), std::string::npos) << "--cells fits only the named cells";
+  for (const char* f : {"table.json", "choice-table.json", "choice-table.csv", "report.html",
+                        "metrics/angles-manhattan.json", "metrics/choice/angles-manhattan.json",
+                        "metrics/choice/positions-power.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  std::ifstream in(out / "choice-table.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["model"], "choice");
+  EXPECT_EQ(j["trials"], 300);
+  EXPECT_EQ(j["participants"], 5);
+  EXPECT_EQ(j["cells"].size(), 2u);
+  EXPECT_TRUE(j["cells"][0].contains("nll"));
+  EXPECT_TRUE(j["cells"][0].contains("standardised_weights"));
+  // A fitted metric gives d(a, a) = 0, and compare prints it.
+  const CliRun self = run("compare --metric " + (out / "metrics/choice/angles-manhattan.json").string() + " M3 M3");
+  EXPECT_EQ(self.code, 0) << self.err;
+  EXPECT_NE(self.out.find("M3 M3 0.000000"), std::string::npos) << self.out;
+}
+
+TEST(PlmFitCli, ChoiceModelBadArguments) {
+  const fs::path csv = temp("trials-bad.csv");
+  write(csv, trials_csv(3) + "u1,P1,9,1,answered,M1,M2,F1,F2,M1,F9,1,1,0,0,completed,mouse\n");
+  CliRun r = run("--trials " + csv.string() + " --out " + temp("x").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(csv.string() + ":line 5:"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  write(csv, trials_csv(20));
+  r = run("--trials " + csv.string() + " --out " + temp("x").string() + " --cells angles-wobbly");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("angles-wobbly"), std::string::npos) << r.err;
+  r = run("--matrix " + temp("none.json").string() + " --model choice --out " + temp("x").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--trials"), std::string::npos) << r.err;
+  r = run("--trials " + csv.string() + " --lapse 1.5 --out " + temp("x").string());
+  EXPECT_EQ(r.code, 2);
+  r = run("--trials " + temp("missing.csv").string() + " --out " + temp("x").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("missing.csv"), std::string::npos) << r.err;
+}
+
+}  // namespace
+

@@ -123,10 +123,11 @@ TEST(FrameDistance, PositionsOfTheSwingingArm) {
   std::vector<double> w(9, 0.0);
   w[4] = 1.0;  // forearm group: forearm_l and forearm_r
   m.terms = {{plm::Component::positions, plm::Shaping::manhattan, 1.0, 1.0, w}};
-  m.c = 0.25;
+  m.calibration_c = 0.25;  // a calibration to D, never part of the distance
   const plm::Vec3 off = a.loop.skeleton.offsets[plm::mannequin_joint::forearm_l];
   const double r = std::hypot(off.y(), off.z());
-  EXPECT_NEAR(m.frame_distance(a, 0, rest, 0), 0.25 + 2 * r * std::sin(0.15), 1e-9);
+  EXPECT_NEAR(m.frame_distance(a, 0, rest, 0), 2 * r * std::sin(0.15), 1e-9);
+  EXPECT_EQ(m.frame_distance(a, 0, a, 0), 0.0);
 }
 
 }  // namespace

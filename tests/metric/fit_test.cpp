@@ -36,7 +36,7 @@ Planted plant(const plm::Metric& m, double noise = 0.0, uint64_t seed = 5) {
   for (int a = 0; a < W; ++a)
     for (int b = a + 1; b < W; ++b) {
       p.pairs.emplace_back(a, b);
-      p.target.push_back(m.clip_distance(p.features[a], p.features[b]) + (noise > 0 ? n(rng) : 0.0));
+      p.target.push_back(m.calibrated(m.clip_distance(p.features[a], p.features[b])) + (noise > 0 ? n(rng) : 0.0));
     }
   return p;
 }
@@ -44,7 +44,7 @@ Planted plant(const plm::Metric& m, double noise = 0.0, uint64_t seed = 5) {
 plm::Metric planted_metric(plm::Component comp, plm::Shaping sh, std::vector<double> w, double c, double n = 1.0) {
   plm::Metric m;
   m.samples_per_cycle = kSamples;
-  m.c = c;
+  m.calibration_c = c;
   m.terms = {{comp, sh, n, 1.0, std::move(w)}};
   return m;
 }
@@ -178,8 +178,65 @@ TEST(Table, EveryCellOnASmallSetWithCrossValidationAndBootstrap) {
   const int best = t.best;
   const plm::Metric fitted = t.metric(best);
   for (int k : {0, 57, 133})
-    EXPECT_NEAR(fitted.clip_distance(p.features[p.pairs[k].first], p.features[p.pairs[k].second]),
+    EXPECT_NEAR(fitted.calibrated(fitted.clip_distance(p.features[p.pairs[k].first], p.features[p.pairs[k].second])),
                 t.cells[best].predicted[k], 2e-4);
+}
+
+// Every cell's metric file is a metric: d(a, a) = 0 and d >= 0, whatever its
+// calibration c (negative in several cells of a real table).
+TEST(Table, EveryFittedMetricGivesZeroSelfDistanceAndNoNegativeDistance) {
+  const plm::Metric m = planted_metric(plm::Component::angles, plm::Shaping::manhattan,
+                                       {0.0, 0.0, 0.0, 0.3, 1.0, 0.0, 0.8, 0.0, 0.0}, -0.4);
+  Planted p = plant(m, 0.02);
+  plm::TableOptions o;
+  o.samples = kSamples;
+  o.fit.starts = 10;
+  o.bootstrap = 0;
+  o.cross_validate = false;
+  const auto t = plm::fit_table(p.features, p.pairs, p.target, plm::mannequin_weight_groups(), o);
+  bool negative_c = false;
+  for (size_t i = 0; i < t.cells.size(); ++i) {
+    const plm::Metric fitted = t.metric(static_cast<int>(i));
+    negative_c = negative_c || fitted.calibration_c < 0;
+    for (int a : {0, 7, 20}) EXPECT_EQ(fitted.clip_distance(p.features[a], p.features[a]), 0.0) << t.cells[i].name;
+    EXPECT_GE(fitted.clip_distance(p.features[0], p.features[14]), 0.0) << t.cells[i].name;
+  }
+  EXPECT_TRUE(negative_c) << "the planted c of -0.4 should come back as a negative calibration somewhere";
+}
+
+// The hand's rotation is the same function of phase for every default21
+// walker: its angle column is resampling residue and is left out with a note,
+// so the fit does not move with N.
+TEST(Table, GroupsWithoutDifferenceAreLeftOutAndTheFitIsStableAcrossN) {
+  const plm::Metric m = planted_metric(plm::Component::angles, plm::Shaping::manhattan,
+                                       {0.0, 0.0, 0.0, 0.3, 1.0, 0.0, 0.8, 0.0, 0.0}, 0.1);
+  std::vector<std::vector<double>> ws;
+  for (int n : {24, 48}) {
+    auto set = plm::builtin_stimulus_set("default21");
+    ASSERT_TRUE(set.ok());
+    std::vector<plm::WalkerFeatures> f;
+    for (const auto& w : set->walkers) f.push_back(plm::compute_features(w, n));
+    plm::Metric mn = m;
+    mn.samples_per_cycle = n;
+    std::vector<std::pair<int, int>> pairs;
+    std::vector<double> target;
+    for (int a = 0; a < 21; ++a)
+      for (int b = a + 1; b < 21; ++b) pairs.emplace_back(a, b), target.push_back(mn.calibrated(mn.clip_distance(f[a], f[b])));
+    plm::TableOptions o = options("angles-manhattan");
+    o.samples = n;
+    const auto t = plm::fit_table(f, pairs, target, plm::mannequin_weight_groups(), o);
+    ASSERT_EQ(t.cells[0].excluded.size(), 9u);
+    EXPECT_TRUE(t.cells[0].excluded[5]) << "hand";
+    for (int g = 0; g < 9; ++g)
+      if (g != 5) {
+        EXPECT_FALSE(t.cells[0].excluded[g]) << g;
+      }
+    ASSERT_FALSE(t.notes.empty());
+    EXPECT_NE(t.notes[0].find("hand"), std::string::npos);
+    EXPECT_EQ(t.cells[0].w[5], 0.0);
+    ws.push_back(t.cells[0].w);
+  }
+  for (int g = 0; g < 9; ++g) EXPECT_NEAR(ws[0][g], ws[1][g], 0.05) << g;
 }
 
 }  // namespace

@@ -4,8 +4,17 @@
 //   BM_OneCellScaleUncoordinated  the same for synthetic walkers whose joints swing on independent
 //                    phases (the worst case for the fit's phase pruning)
 //   BM_Samples       the same for 50 walkers at several N (how time grows with samples per cycle)
+//   BM_ChoiceTable21 the choice method's whole table on 29 × 63 simulated trials of default21
+//                    (1000 starts per cell); the arg says whether CV runs
+//   BM_ChoiceBootstrap21  200 participant resamples of one cell (angles-manhattan)
+//   BM_ChoiceStarts  one cell at 10, 100 and 1000 starts: the counter best_nll shows whether
+//                    more starts change the optimum
 // Counters say where the time goes: precompute, outer-search tables, align, nnls, cv.
 #include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
 
 #include "metric/features.h"
 #include "metric/fit_table.h"
@@ -105,8 +114,104 @@ void BM_OneCellScaleUncoordinated(benchmark::State& state) {
 }
 void BM_Samples(benchmark::State& state) { one_cell(state, 50, static_cast<int>(state.range(0))); }
 
+// 29 participants × 63 trials of four distinct random walkers, answered by the
+// softmax of an angles-manhattan truth (forearm 1, thigh 0.6) at temperature 0.1.
+struct ChoiceStudy {
+  std::vector<plm::WalkerFeatures> features;
+  plm::ChoiceTrials trials;
+};
+
+const ChoiceStudy& choice_study() {
+  static const ChoiceStudy s = [] {
+    ChoiceStudy c;
+    auto set = plm::builtin_stimulus_set("default21");
+    for (const auto& w : set->walkers) c.features.push_back(plm::compute_features(w, 100));
+    plm::Metric m;
+    m.terms = {{plm::Component::angles, plm::Shaping::manhattan, 1.0, 1.0, {0, 0, 0, 0, 1.0, 0, 0.6, 0, 0}}};
+    const int W = static_cast<int>(c.features.size());
+    std::vector<double> d(W * W, 0.0);
+    double mean = 0;
+    for (int a = 0; a < W; ++a)
+      for (int b = a + 1; b < W; ++b)
+        mean += 2 * (d[a * W + b] = d[b * W + a] = m.clip_distance(c.features[a], c.features[b])) / (W * (W - 1));
+    c.trials.walkers = set->ids();
+    std::mt19937_64 rng(5);
+    auto unit = [&] { return static_cast<double>(rng() >> 11) / 9007199254740992.0; };
+    for (int i = 0; i < 29; ++i) {
+      c.trials.participants.push_back("P" + std::to_string(i));
+      for (int k = 0; k < 63; ++k) {
+        plm::ChoiceTrial t;
+        t.participant = i;
+        for (int s = 0; s < 4; ++s) {
+          int x;
+          do x = static_cast<int>(unit() * W);
+          while (std::find(t.walkers.begin(), t.walkers.begin() + s, x) != t.walkers.begin() + s);
+          t.walkers[s] = x;
+        }
+        double p[6], z = 0;
+        for (int j = 0; j < 6; ++j)
+          z += p[j] = std::exp(-d[t.walkers[plm::kTrialPairs[j][0]] * W + t.walkers[plm::kTrialPairs[j][1]]] / mean / 0.1);
+        double u = unit() * z;
+        for (t.chosen = 0; t.chosen < 5 && (u -= p[t.chosen]) >= 0; ++t.chosen) {
+        }
+        c.trials.trials.push_back(t);
+      }
+    }
+    return c;
+  }();
+  return s;
+}
+
+void BM_ChoiceTable21(benchmark::State& state) {
+  const ChoiceStudy& s = choice_study();
+  plm::TableOptions o;
+  o.choice.starts = 1000;
+  o.choice.threads = 2;
+  o.cross_validate = state.range(0) != 0;
+  o.bootstrap = 0;
+  for (auto _ : state) {
+    const auto t = plm::fit_choice_table(s.features, s.trials, plm::mannequin_weight_groups(), o);
+    benchmark::DoNotOptimize(t.cells[0].nll);
+    report(state, t);
+    state.counters["best_aic"] = t.cells[t.best].aic;
+  }
+}
+
+void BM_ChoiceBootstrap21(benchmark::State& state) {
+  const ChoiceStudy& s = choice_study();
+  plm::TableOptions o;
+  o.choice.starts = 1000;
+  o.choice.threads = 2;
+  o.cells = {"angles-manhattan"};
+  o.cross_validate = false;
+  o.bootstrap = 200;
+  for (auto _ : state) {
+    const auto t = plm::fit_choice_table(s.features, s.trials, plm::mannequin_weight_groups(), o);
+    benchmark::DoNotOptimize(t.cells[0].nll);
+    report(state, t);
+  }
+}
+
+void BM_ChoiceStarts(benchmark::State& state) {
+  const ChoiceStudy& s = choice_study();
+  plm::TableOptions o;
+  o.choice.starts = static_cast<int>(state.range(0));
+  o.choice.threads = 2;
+  o.cells = {"all-manhattan"};
+  o.cross_validate = false;
+  o.bootstrap = 0;
+  for (auto _ : state) {
+    const auto t = plm::fit_choice_table(s.features, s.trials, plm::mannequin_weight_groups(), o);
+    benchmark::DoNotOptimize(t.cells[0].nll);
+    state.counters["best_nll"] = t.cells[0].nll;
+  }
+}
+
 }  // namespace
 
+BENCHMARK(BM_ChoiceTable21)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_ChoiceBootstrap21)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_ChoiceStarts)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_Table21)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_Table21WithCvAndBootstrap)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_OneCellScale)->Arg(21)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();

@@ -19,7 +19,8 @@ std::string temp_file(const std::string& name, const std::string& text) {
 
 TEST(MetricFile, RoundTripKeepsEveryFieldAndTheDistance) {
   plm::Metric m;
-  m.c = 0.125;
+  m.calibration_c = 0.125;
+  m.calibration_slope = 2.0;
   m.samples_per_cycle = 20;
   m.stimulus_set_hash = "abc";
   m.terms = {{plm::Component::angles, plm::Shaping::sigmoid, 1.0, 0.5, {1, 0, 2, 0, 0.5, 0, 0, 3, 0}},
@@ -36,7 +37,23 @@ TEST(MetricFile, RoundTripKeepsEveryFieldAndTheDistance) {
   EXPECT_DOUBLE_EQ(l->terms[1].n, 0.3);
   const plm::Walker a = plm::testing::synthetic_walker(0), b = plm::testing::synthetic_walker(1);
   EXPECT_DOUBLE_EQ(l->clip_distance(a, b), m.clip_distance(a, b));
-  EXPECT_GT(m.clip_distance(a, b), m.c);
+  EXPECT_DOUBLE_EQ(l->calibration_c, 0.125);
+  EXPECT_DOUBLE_EQ(l->calibration_slope, 2.0);
+  // A metric: the calibration is not part of the distance.
+  EXPECT_EQ(l->clip_distance(a, a), 0.0);
+  EXPECT_GT(l->clip_distance(a, b), 0.0);
+}
+
+// Version 1 files kept c in the distance; they load with c as the calibration.
+TEST(MetricFile, VersionOneCIsReadAsCalibration) {
+  const std::string path = temp_file("v1.json", R"({"format":"plm-metric","version":1,"c":-0.5,
+    "terms":[{"component":"angles","shaping":"manhattan","weights":{"head":0,"pelvis":0,"clavicle":0,"upperarm":0,
+    "forearm":1,"hand":0,"thigh":0,"calf":0,"toe":0}}]})");
+  auto l = plm::Metric::load(path);
+  ASSERT_TRUE(l.ok()) << l.error().to_string();
+  EXPECT_DOUBLE_EQ(l->calibration_c, -0.5);
+  const plm::Walker a = plm::testing::synthetic_walker(0);
+  EXPECT_EQ(l->clip_distance(a, a), 0.0);
 }
 
 TEST(MetricFile, ErrorsNameFileAndKey) {
@@ -44,7 +61,9 @@ TEST(MetricFile, ErrorsNameFileAndKey) {
   const Case cases[] = {
       {"[1,2]", ""},
       {R"({"format":"other","version":1})", "key format"},
-      {R"({"format":"plm-metric","version":2})", "key version"},
+      {R"({"format":"plm-metric","version":3})", "key version"},
+      {R"({"format":"plm-metric","version":2,"calibration":{"c":"x"},"terms":[]})", "key calibration.c"},
+      {R"({"format":"plm-metric","version":2,"calibration":[1],"terms":[]})", "key calibration"},
       {R"({"format":"plm-metric","version":1,"c":0,"terms":[]})", "key terms"},
       {R"({"format":"plm-metric","version":1,"c":0,"terms":[{"component":"speed","shaping":"squared","weights":{}}]})",
        "key terms[0].component"},

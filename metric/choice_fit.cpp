@@ -1,0 +1,338 @@
+#include "metric/choice_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <random>
+#include <unordered_set>
+
+#include "metric/candidate_phases.h"
+#include "metric/parallel.h"
+
+namespace plm {
+
+namespace {
+
+// One evaluation of the NLL at fixed alignment: value, gradient and two
+// Hessians over θ = (w, λ): the exact one, and a positive semidefinite one
+// (the lapse's negative curvature and the w–λ coupling dropped) for when the
+// exact one is not positive definite on the free variables.
+struct Evaluation {
+  double f = 0.0;
+  Eigen::VectorXd g;
+  Eigen::MatrixXd H, H_psd;
+};
+
+// One trial's softmax terms: s over its six pairs, the log of the chosen
+// pair's probability q, and ρ = (1 − λ)s_k / q, the posterior odds that the
+// answer was not a lapse.
+struct TrialTerms {
+  std::array<double, 6> s{};
+  double log_q = 0.0, q = 0.0, rho = 1.0;
+};
+
+TrialTerms trial_terms(const ChoiceRow& r, const double* dp, double lapse) {
+  TrialTerms t;
+  double m = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < 6; ++j) m = std::min(m, dp[r.pair[j]]);
+  // Shift by the smallest distance so exp never overflows.
+  double z = 0.0;
+  for (int j = 0; j < 6; ++j) z += t.s[j] = std::exp(-(dp[r.pair[j]] - m));
+  for (double& s : t.s) s /= z;
+  const double sk = t.s[r.chosen];
+  if (lapse == 0.0) {
+    // Exact even when the chosen pair's probability underflows.
+    t.log_q = -(dp[r.pair[r.chosen]] - m) - std::log(z);
+    t.q = sk;
+    t.rho = 1.0;
+  } else {
+    t.q = (1.0 - lapse) * sk + lapse / 6.0;
+    t.log_q = std::log(t.q);
+    t.rho = (1.0 - lapse) * sk / t.q;
+  }
+  return t;
+}
+
+Evaluation evaluate(const Eigen::MatrixXd& X, const ChoiceProblem& pb, const Eigen::VectorXd& w, double lapse,
+                    bool derivatives) {
+  const int G = static_cast<int>(X.cols());
+  const Eigen::VectorXd dp = X * w;
+  Evaluation e;
+  const auto& rows = *pb.rows;
+  Eigen::VectorXd alpha = Eigen::VectorXd::Zero(X.rows()), beta = Eigen::VectorXd::Zero(X.rows());
+  Eigen::MatrixXd outer = Eigen::MatrixXd::Zero(G, G), lapse_outer = Eigen::MatrixXd::Zero(G, G);
+  Eigen::VectorXd cross = Eigen::VectorXd::Zero(G), xbar(G), v(G);
+  double gl = 0.0, hll = 0.0;
+  for (size_t t = 0; t < rows.size(); ++t) {
+    const double om = pb.weight(t);
+    if (om == 0.0) continue;
+    const ChoiceRow& r = rows[t];
+    const TrialTerms tt = trial_terms(r, dp.data(), lapse);
+    e.f -= om * tt.log_q;
+    if (!derivatives) continue;
+    // ∂/∂w of −log q = ωρ (x_k − x̄): accumulated per pair, then X^T α.
+    xbar.setZero();
+    for (int j = 0; j < 6; ++j) {
+      alpha[r.pair[j]] += om * tt.rho * ((j == r.chosen) - tt.s[j]);
+      beta[r.pair[j]] += om * tt.rho * tt.s[j];
+      xbar += tt.s[j] * X.row(r.pair[j]).transpose();
+    }
+    // Hessian in w: ρ·Cov_s(x) − ρ(1 − ρ)·v vᵀ with v = x̄ − x_k.
+    outer.selfadjointView<Eigen::Lower>().rankUpdate(xbar, om * tt.rho);
+    // The λ terms; q is floored so a vanishing chosen probability stays finite.
+    v = xbar - X.row(r.pair[r.chosen]).transpose();
+    if (tt.rho < 1.0) lapse_outer.selfadjointView<Eigen::Lower>().rankUpdate(v, om * tt.rho * (1.0 - tt.rho));
+    const double sk = tt.s[r.chosen], dq = 1.0 / 6.0 - sk, q = std::max(tt.q, 1e-300);
+    gl -= om * dq / q;
+    hll += om * dq * dq / (q * q);
+    cross += om * sk / (6.0 * q * q) * v;
+  }
+  if (!derivatives) return e;
+  e.g.resize(G + 1);
+  e.g.head(G) = X.transpose() * alpha;
+  e.g[G] = gl;
+  Eigen::MatrixXd cov = X.transpose() * beta.asDiagonal() * X;
+  cov -= outer.selfadjointView<Eigen::Lower>().toDenseMatrix();
+  e.H_psd = Eigen::MatrixXd::Zero(G + 1, G + 1);
+  e.H_psd.topLeftCorner(G, G) = cov;
+  e.H_psd(G, G) = hll;
+  e.H = e.H_psd;
+  e.H.topLeftCorner(G, G) -= lapse_outer.selfadjointView<Eigen::Lower>().toDenseMatrix();
+  e.H.block(0, G, G, 1) = cross;
+  e.H.block(G, 0, 1, G) = cross.transpose();
+  return e;
+}
+
+// Newton direction on the free variables: the exact Hessian where it is
+// positive definite there, else the semidefinite one, with a tiny ridge
+// relative to its diagonal so flat directions do not blow up.
+Eigen::VectorXd newton_direction(const Evaluation& e, const std::vector<int>& free) {
+  const int n = static_cast<int>(free.size());
+  Eigen::VectorXd gF(n);
+  for (int a = 0; a < n; ++a) gF[a] = e.g[free[a]];
+  for (const Eigen::MatrixXd* H : {&e.H, &e.H_psd}) {
+    Eigen::MatrixXd HF(n, n);
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) HF(a, b) = (*H)(free[a], free[b]);
+    const double ridge = 1e-12 * std::max(1e-300, HF.diagonal().cwiseAbs().maxCoeff());
+    HF.diagonal().array() += ridge;
+    Eigen::LLT<Eigen::MatrixXd> llt(HF);
+    if (llt.info() == Eigen::Success) return -llt.solve(gF);
+  }
+  // Both failed (numerically singular): a scaled gradient step.
+  Eigen::VectorXd d(n);
+  for (int a = 0; a < n; ++a) d[a] = -gF[a] / std::max(1e-300, std::abs(e.H_psd(free[a], free[a])));
+  return d;
+}
+
+}  // namespace
+
+double choice_nll(const ChoiceProblem& pb, const std::vector<double>& dp, double lapse) {
+  double f = 0.0;
+  for (size_t t = 0; t < pb.rows->size(); ++t) {
+    const double om = pb.weight(t);
+    if (om != 0.0) f -= om * trial_terms((*pb.rows)[t], dp.data(), lapse).log_q;
+  }
+  return f;
+}
+
+std::array<double, 6> choice_probabilities(const ChoiceRow& row, const std::vector<double>& dp, double lapse) {
+  const TrialTerms t = trial_terms(row, dp.data(), lapse);
+  std::array<double, 6> p;
+  for (int j = 0; j < 6; ++j) p[j] = (1.0 - lapse) * t.s[j] + lapse / 6.0;
+  return p;
+}
+
+std::vector<double> model_distances(const PhaseGroupTable& P, const std::vector<double>& w, std::vector<int>* phase) {
+  std::vector<double> d(P.pairs);
+  if (phase) phase->assign(P.pairs, 0);
+  for (int p = 0; p < P.pairs; ++p) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int f = 0; f < P.phases; ++f) {
+      const double* r = P.row(p, f);
+      double s = 0.0;
+      for (int g = 0; g < P.groups; ++g) s += r[g] * w[g];
+      if (s < best) {
+        best = s;
+        if (phase) (*phase)[p] = f;
+      }
+    }
+    d[p] = best;
+  }
+  return d;
+}
+
+FixedChoiceFit fit_choice_fixed(const Eigen::MatrixXd& X, const ChoiceProblem& pb, const Eigen::VectorXd& w0,
+                                double lapse0, bool fit_lapse, double lapse_max, int max_iterations) {
+  const int G = static_cast<int>(X.cols());
+  // θ = (w, λ); bounds w ≥ 0 (excluded groups held at 0), 0 ≤ λ ≤ λ_max.
+  Eigen::VectorXd th(G + 1);
+  th.head(G) = w0.cwiseMax(0.0);
+  th[G] = std::clamp(lapse0, 0.0, fit_lapse ? lapse_max : 1.0);
+  std::vector<bool> fixed(G + 1, false);
+  for (int g = 0; g < G; ++g)
+    if (!pb.excluded.empty() && pb.excluded[g]) fixed[g] = true, th[g] = 0.0;
+  fixed[G] = !fit_lapse;
+  auto upper = [&](int i) { return i == G ? lapse_max : std::numeric_limits<double>::infinity(); };
+  auto project = [&](Eigen::VectorXd x) {
+    for (int i = 0; i <= G; ++i) x[i] = fixed[i] ? th[i] : std::clamp(x[i], 0.0, upper(i));
+    return x;
+  };
+  FixedChoiceFit out;
+  Evaluation e = evaluate(X, pb, th.head(G), th[G], true);
+  for (int it = 0; it < max_iterations; ++it) {
+    out.iterations = it;
+    // Bound-active variables: at a bound with the gradient pushing outward.
+    const Eigen::VectorXd pg = th - project(th - e.g);
+    const double eps = std::min(1e-9, pg.cwiseAbs().maxCoeff());
+    std::vector<int> free;
+    for (int i = 0; i <= G; ++i) {
+      if (fixed[i]) continue;
+      const bool at_low = th[i] <= eps && e.g[i] > 0, at_high = th[i] >= upper(i) - eps && e.g[i] < 0;
+      if (!at_low && !at_high) free.push_back(i);
+    }
+    if (free.empty()) break;
+    const Eigen::VectorXd dF = newton_direction(e, free);
+    double decrement = 0.0;
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(G + 1);
+    for (size_t a = 0; a < free.size(); ++a) d[free[a]] = dF[a], decrement -= dF[a] * e.g[free[a]];
+    // Converged: the Newton decrement (the NLL still to gain on this face) is
+    // at the level of rounding in a sum over trials.
+    if (decrement < 1e-12 * std::max(1.0, std::abs(e.f))) break;
+    double step = 1.0;
+    bool moved = false;
+    for (int bt = 0; bt < 50; ++bt, step *= 0.5) {
+      const Eigen::VectorXd tn = project(th + step * d);
+      const Evaluation en = evaluate(X, pb, tn.head(G), tn[G], false);
+      // Armijo along the projected path.
+      if (en.f <= e.f + 1e-4 * e.g.dot(tn - th)) {
+        moved = en.f < e.f;
+        th = tn;
+        e = evaluate(X, pb, th.head(G), th[G], true);
+        break;
+      }
+    }
+    if (!moved) break;
+  }
+  out.w = th.head(G);
+  out.lapse = th[G];
+  out.nll = e.f;
+  out.gradient = e.g.head(G);
+  out.lapse_gradient = e.g[G];
+  return out;
+}
+
+namespace {
+
+// Portable uniform draw (the standard distributions differ between libraries).
+double unit(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0); }
+
+// A random non-negative direction, a third of its entries zero (good fits are
+// often sparse); excluded groups stay zero.
+std::vector<double> random_direction(std::mt19937_64& rng, int G, const std::vector<bool>& excluded) {
+  std::vector<double> w(G, 0.0);
+  bool any = false;
+  for (int g = 0; g < G; ++g) {
+    const double u = unit(rng), e = -std::log(1.0 - unit(rng));
+    if ((!excluded.empty() && excluded[g]) || u < 0.33) continue;
+    w[g] = e, any = true;
+  }
+  if (!any)
+    for (int g = 0; g < G; ++g)
+      if (excluded.empty() || !excluded[g]) w[g] = 1.0;
+  return w;
+}
+
+struct Best {
+  std::mutex mutex;
+  ChoiceFitResult result;
+  bool set = false;
+  void offer(const std::vector<double>& w, double lapse, double nll) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!set || nll < result.nll) result.w = w, result.lapse = lapse, result.nll = nll, set = true;
+  }
+};
+
+}  // namespace
+
+ChoiceFitResult fit_choice(const ChoiceProblem& pb, const ChoiceFitOptions& o,
+                           const std::vector<std::vector<double>>& warm) {
+  const PhaseGroupTable& P = *pb.table;
+  const int G = P.groups;
+  const bool fit_lapse = o.lapse < 0;
+  const double lapse0 = fit_lapse ? std::min(0.05, o.lapse_max) : o.lapse;
+  // Only pairs some counted trial shows take part in the alignment.
+  std::vector<char> used(P.pairs, 0);
+  for (size_t t = 0; t < pb.rows->size(); ++t)
+    if (pb.weight(t) != 0.0)
+      for (int p : (*pb.rows)[t].pair) used[p] = 1;
+  std::vector<int> rows;
+  for (int p = 0; p < P.pairs; ++p)
+    if (used[p]) rows.push_back(p);
+  std::mt19937_64 rng(o.seed);
+  std::vector<std::vector<double>> starts = warm;
+  for (int s = 0; s < o.starts; ++s) starts.push_back(random_direction(rng, G, pb.excluded));
+  const int threads = std::max(1, o.threads);
+  const CandidatePhases C = candidate_phases(P, threads);
+  std::vector<std::unordered_set<uint64_t>> visited(threads);
+  Best best;
+  std::mutex stats_mutex;
+  ChoiceFitResult stats;
+  parallel_for(static_cast<int>(starts.size()), threads, [&](int s, int t) {
+    std::vector<double> w = starts[s];
+    if (static_cast<int>(w.size()) != G) return;
+    for (int g = 0; g < G; ++g)
+      if (!pb.excluded.empty() && pb.excluded[g]) w[g] = 0.0;
+    std::vector<int> phase(P.pairs, 0);
+    uint64_t h = align(C, rows, w, phase);
+    Eigen::MatrixXd X(P.pairs, G);
+    auto fill = [&] {
+      for (int p = 0; p < P.pairs; ++p) X.row(p) = Eigen::Map<const Eigen::RowVectorXd>(P.row(p, phase[p]), G);
+    };
+    fill();
+    // Start at a moderate inverse temperature: a typical pair distance of 1.
+    {
+      double mean = 0.0;
+      for (int p : rows) mean += X.row(p).dot(Eigen::Map<const Eigen::VectorXd>(w.data(), G));
+      mean /= std::max<size_t>(1, rows.size());
+      const bool is_warm = s < static_cast<int>(warm.size());
+      if (!is_warm && mean > 0)
+        for (double& x : w) x /= mean;
+    }
+    double lapse = lapse0;
+    int solves = 0, iterations = 0, stale = 0;
+    double start_best = std::numeric_limits<double>::infinity();
+    for (int round = 0; round < o.max_rounds; ++round) {
+      if (!visited[t].insert(h).second) break;
+      const FixedChoiceFit f =
+          fit_choice_fixed(X, pb, Eigen::Map<const Eigen::VectorXd>(w.data(), G), lapse, fit_lapse, o.lapse_max);
+      ++solves;
+      iterations += f.iterations;
+      w.assign(f.w.data(), f.w.data() + G);
+      lapse = f.lapse;
+      // The model's own alignment under the new weights, and its NLL there.
+      const uint64_t h2 = align(C, rows, w, phase);
+      fill();
+      const Eigen::VectorXd dp = X * Eigen::Map<const Eigen::VectorXd>(w.data(), G);
+      const double nll = choice_nll(pb, std::vector<double>(dp.data(), dp.data() + dp.size()), lapse);
+      best.offer(w, lapse, nll);
+      if (h2 == h) break;
+      h = h2;
+      if (nll < start_best * (1 - 1e-12)) start_best = nll, stale = 0;
+      else if (++stale >= o.patience) break;
+    }
+    std::lock_guard<std::mutex> lock(stats_mutex);
+    stats.solves += solves;
+    stats.newton_iterations += iterations;
+  });
+  ChoiceFitResult r = best.result;
+  if (r.w.empty()) r.w.assign(G, 0.0);
+  model_distances(P, r.w, &r.phase);
+  r.solves = stats.solves;
+  r.newton_iterations = stats.newton_iterations;
+  for (const auto& v : visited) r.distinct_alignments += static_cast<int>(v.size());
+  return r;
+}
+
+}  // namespace plm
