@@ -1,5 +1,6 @@
 #include "experiment/observer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -29,6 +30,8 @@ double gaussian(std::mt19937_64& g) {
   double u = 1.0 - unit(g), v = unit(g);
   return std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * M_PI * v);
 }
+
+const char* rule_name(ChoiceRule r) { return r == ChoiceRule::softmax ? "softmax" : "argmin"; }
 
 std::string resolve(const ObserverConfig& c) {
   namespace fs = std::filesystem;
@@ -134,7 +137,11 @@ Result<ObserverConfig> observer_config_from_json(const nlohmann::json& j, const 
     t.string("kind", kind);
     t.string("path", c.truth_path);
   });
+  std::string rule = "argmin";
+  f.string("choice_rule", rule);
   f.number("noise_sd", c.noise_sd, 0, 100);
+  // Relative to a typical distance (1): beyond 1000 every pair is equally likely.
+  f.number("temperature", c.temperature, 0, 1000);
   f.number("lapse_rate", c.lapse_rate, 0, 1);
   f.number("rt_log_mean", c.rt_log_mean, -10, 10);
   f.number("rt_log_sd", c.rt_log_sd, 0, 10);
@@ -147,6 +154,10 @@ Result<ObserverConfig> observer_config_from_json(const nlohmann::json& j, const 
   else if (kind == "matrix") c.truth_kind = TruthKind::matrix;
   else if (kind == "metric") c.truth_kind = TruthKind::metric;
   else return InputError{file, "key truth.kind", "expected \"style\", \"matrix\" or \"metric\""};
+  if (rule == "argmin") c.choice_rule = ChoiceRule::argmin;
+  else if (rule == "softmax") c.choice_rule = ChoiceRule::softmax;
+  else return InputError{file, "key choice_rule", "expected \"argmin\" or \"softmax\""};
+  if (!(c.temperature > 0)) return InputError{file, "key temperature", "must be above 0"};
   if (c.truth_kind != TruthKind::style && c.truth_path.empty())
     return InputError{file, "key truth.path", "missing (truth kind " + kind + " needs a file)"};
   if (c.timeout_rate >= 1) return InputError{file, "key timeout_rate", "must be below 1 (the session would never end)"};
@@ -163,7 +174,9 @@ nlohmann::json to_json(const ObserverConfig& c) {
   nlohmann::json truth = {{"kind", kind_name(c.truth_kind)}};
   if (!c.truth_path.empty()) truth["path"] = c.truth_path;
   nlohmann::json j = {{"truth", truth},
+                      {"choice_rule", rule_name(c.choice_rule)},
                       {"noise_sd", c.noise_sd},
+                      {"temperature", c.temperature},
                       {"lapse_rate", c.lapse_rate},
                       {"rt_log_mean", c.rt_log_mean},
                       {"rt_log_sd", c.rt_log_sd},
@@ -212,6 +225,37 @@ double SimulatedObserver::truth(const std::string& a, const std::string& b) cons
   return truth_[size_t(i) * ids_.size() + size_t(k)];
 }
 
+namespace {
+
+// The pair that looks closest when each distance is perceived with noise.
+int argmin_pair(const double d[6], const double noise[6], double noise_sd) {
+  int best = 0;
+  double best_d = 1e300;
+  for (int p = 0; p < 6; ++p) {
+    double seen = d[p] + noise_sd * noise[p];
+    if (seen < best_d) best_d = seen, best = p;
+  }
+  return best;
+}
+
+// A pair drawn with probability exp(-d/T) / sum exp(-d/T) by inverting the
+// cumulative sum at u in [0, 1). Distances are taken from the smallest so a
+// small T cannot underflow every weight.
+int softmax_pair(const double d[6], double temperature, double u) {
+  double lo = d[0];
+  for (int p = 1; p < 6; ++p) lo = std::min(lo, d[p]);
+  double w[6], sum = 0;
+  for (int p = 0; p < 6; ++p) sum += w[p] = std::exp(-(d[p] - lo) / temperature);
+  double at = u * sum;
+  for (int p = 0; p < 5; ++p) {
+    if (at < w[p]) return p;
+    at -= w[p];
+  }
+  return 5;
+}
+
+}  // namespace
+
 ObserverResponse SimulatedObserver::respond(const std::array<std::string, 4>& walkers, double time_limit_s) {
   static constexpr int kPairs[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
   ObserverResponse r;
@@ -223,21 +267,18 @@ ObserverResponse SimulatedObserver::respond(const std::array<std::string, 4>& wa
   for (double& x : noise) x = gaussian(rng_);
   double rt = std::exp(config_.rt_log_mean + config_.rt_log_sd * gaussian(rng_));
   bool order = unit(rng_) < 0.5;
+  // Softmax draws one more, after the argmin stream (which stays as it was).
+  const bool softmax = config_.choice_rule == ChoiceRule::softmax;
+  double u_choice = softmax ? unit(rng_) : 0.0;
   if (u_timeout < config_.timeout_rate || rt >= time_limit_s) {
     r.timeout = true;
     return r;
   }
-  int best = 0;
-  if (u_lapse < config_.lapse_rate) {
-    best = lapse_pair;
-  } else {
-    double best_d = 1e300;
-    for (int p = 0; p < 6; ++p) {
-      double d = scale_ * truth(walkers[size_t(kPairs[p][0])], walkers[size_t(kPairs[p][1])]) +
-                 config_.noise_sd * noise[p];
-      if (d < best_d) best_d = d, best = p;
-    }
-  }
+  double d[6];
+  for (int p = 0; p < 6; ++p) d[p] = scale_ * truth(walkers[size_t(kPairs[p][0])], walkers[size_t(kPairs[p][1])]);
+  int best = u_lapse < config_.lapse_rate ? lapse_pair
+             : softmax                    ? softmax_pair(d, config_.temperature, u_choice)
+                                          : argmin_pair(d, noise, config_.noise_sd);
   r.first = kPairs[best][order ? 0 : 1];
   r.second = kPairs[best][order ? 1 : 0];
   r.second_click_s = rt;

@@ -1,7 +1,8 @@
 #pragma once
 // A simulated participant (model observer) for CI and pilots. OBSERVER.json:
 //   {"truth": {"kind": "style" | "matrix" | "metric", "path": "..."},
-//    "noise_sd": 0.05, "lapse_rate": 0.02, "rt_log_mean": 0.69, "rt_log_sd": 0.35,
+//    "choice_rule": "argmin" | "softmax", "noise_sd": 0.05, "temperature": 0.1,
+//    "lapse_rate": 0.02, "rt_log_mean": 0.69, "rt_log_sd": 0.35,
 //    "timeout_rate": 0.02, "first_click_fraction": 0.6, "seed": 7}
 // truth.kind: style  = Euclidean distance of the walkers' standardised style
 //                      vectors (each style entry centred and scaled to unit SD
@@ -9,13 +10,18 @@
 //             matrix = a matrix.json ("walkers" + "difference"); path needed.
 //             metric = a fitted metric file (metric/metric.h); path needed.
 // A relative path is relative to the observer file's folder.
-// Per trial: each of the 6 pair distances is perceived as truth + N(0, noise_sd),
-// scaled so the truth distances of the set have unit mean (noise_sd is then
-// relative to a typical distance); the closest pair is chosen; with
-// probability lapse_rate a random pair instead. The response time (second
-// click, from onset) is exp(N(rt_log_mean, rt_log_sd)) seconds; the first click
-// comes at first_click_fraction of it. With probability timeout_rate, or when
-// the response time exceeds the limit, the observer does not answer.
+// Per trial the 6 pair distances d_j are the truth scaled so the truth
+// distances of the set have unit mean (noise_sd and temperature are then
+// relative to a typical distance). choice_rule (default "argmin"):
+//   argmin  = each d_j is perceived as d_j + N(0, noise_sd); the closest pair
+//             is chosen (temperature unused).
+//   softmax = pair j is chosen with probability exp(-d_j/T) / sum_k exp(-d_k/T),
+//             T = temperature > 0 (default 0.1); no added noise (noise_sd unused).
+// Either way, with probability lapse_rate a uniformly random pair instead.
+// The response time (second click, from onset) is exp(N(rt_log_mean,
+// rt_log_sd)) seconds; the first click comes at first_click_fraction of it.
+// With probability timeout_rate, or when the response time exceeds the
+// limit, the observer does not answer.
 #include <array>
 #include <optional>
 #include <random>
@@ -30,11 +36,14 @@
 namespace plm::experiment {
 
 enum class TruthKind { style, matrix, metric };
+enum class ChoiceRule { argmin, softmax };
 
 struct ObserverConfig {
   TruthKind truth_kind = TruthKind::style;
   std::string truth_path;  // as written in the file ("" for style)
-  double noise_sd = 0.05;
+  ChoiceRule choice_rule = ChoiceRule::argmin;
+  double noise_sd = 0.05;     // argmin only
+  double temperature = 0.1;   // softmax only; > 0
   double lapse_rate = 0.02;
   double rt_log_mean = 0.6931471805599453;  // ln(2 s)
   double rt_log_sd = 0.35;

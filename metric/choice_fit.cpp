@@ -14,14 +14,12 @@ namespace plm {
 
 namespace {
 
-// One evaluation of the NLL at fixed alignment: value, gradient and two
-// Hessians over θ = (w, λ): the exact one, and a positive semidefinite one
-// (the lapse's negative curvature and the w–λ coupling dropped) for when the
-// exact one is not positive definite on the free variables.
+// One evaluation of the NLL at fixed alignment: value, gradient and a Hessian
+// over θ = (w, λ), exact or its positive semidefinite part (see evaluate).
 struct Evaluation {
   double f = 0.0;
   Eigen::VectorXd g;
-  Eigen::MatrixXd H, H_psd;
+  Eigen::MatrixXd H;
 };
 
 // One trial's softmax terms: s over its six pairs, the log of the chosen
@@ -32,18 +30,38 @@ struct TrialTerms {
   double log_q = 0.0, q = 0.0, rho = 1.0;
 };
 
-TrialTerms trial_terms(const ChoiceRow& r, const double* dp, double lapse) {
+// exp(−(d_p − min d)) per pair, once per evaluation: a trial's softmax then
+// needs no exponential of its own (six per trial otherwise).
+struct PairExp {
+  std::vector<double> e;
+  double shift = 0.0;
+};
+
+PairExp pair_exponentials(const double* dp, int pairs) {
+  PairExp x;
+  x.shift = pairs > 0 ? *std::min_element(dp, dp + pairs) : 0.0;
+  x.e.resize(pairs);
+  for (int p = 0; p < pairs; ++p) x.e[p] = std::exp(-(dp[p] - x.shift));
+  return x;
+}
+
+TrialTerms trial_terms(const ChoiceRow& r, const double* dp, const PairExp& pe, double lapse) {
   TrialTerms t;
-  double m = std::numeric_limits<double>::infinity();
-  for (int j = 0; j < 6; ++j) m = std::min(m, dp[r.pair[j]]);
-  // Shift by the smallest distance so exp never overflows.
-  double z = 0.0;
-  for (int j = 0; j < 6; ++j) z += t.s[j] = std::exp(-(dp[r.pair[j]] - m));
+  double z = 0.0, shift = pe.shift;
+  for (int j = 0; j < 6; ++j) z += t.s[j] = pe.e[r.pair[j]];
+  if (z < 1e-200) {
+    // Every pair of this trial far beyond the nearest pair of the study:
+    // shift by the trial's own smallest distance so nothing underflows.
+    shift = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < 6; ++j) shift = std::min(shift, dp[r.pair[j]]);
+    z = 0.0;
+    for (int j = 0; j < 6; ++j) z += t.s[j] = std::exp(-(dp[r.pair[j]] - shift));
+  }
   for (double& s : t.s) s /= z;
   const double sk = t.s[r.chosen];
   if (lapse == 0.0) {
     // Exact even when the chosen pair's probability underflows.
-    t.log_q = -(dp[r.pair[r.chosen]] - m) - std::log(z);
+    t.log_q = -(dp[r.pair[r.chosen]] - shift) - std::log(z);
     t.q = sk;
     t.rho = 1.0;
   } else {
@@ -54,75 +72,111 @@ TrialTerms trial_terms(const ChoiceRow& r, const double* dp, double lapse) {
   return t;
 }
 
+// Per trial the Hessian in w is Zᵀ C Z, Z the trial's six rows of X and C a
+// 6 × 6 matrix: ωρ(diag s − s sᵀ) (the covariance of x under s, PSD) minus
+// ωρ(1 − ρ) u uᵀ with u = s − e_k (the lapse's negative curvature). Summed over
+// trials, Σ Zᵀ C Z = Xᵀ M X with M a #pairs × #pairs matrix that gathers the
+// C's (21 additions per trial into its upper triangle instead of G² work),
+// for up to kDensePairs pairs. `psd` drops the lapse's curvature and the w–λ
+// coupling: the fallback where the exact Hessian is not positive definite.
+constexpr int kDensePairs = 600;
+enum class Want { value, exact, psd };
+
 Evaluation evaluate(const Eigen::MatrixXd& X, const ChoiceProblem& pb, const Eigen::VectorXd& w, double lapse,
-                    bool derivatives) {
-  const int G = static_cast<int>(X.cols());
+                    Want want) {
+  const int G = static_cast<int>(X.cols()), P = static_cast<int>(X.rows());
   const Eigen::VectorXd dp = X * w;
+  const PairExp pe = pair_exponentials(dp.data(), P);
   Evaluation e;
   const auto& rows = *pb.rows;
-  Eigen::VectorXd alpha = Eigen::VectorXd::Zero(X.rows()), beta = Eigen::VectorXd::Zero(X.rows());
-  Eigen::MatrixXd outer = Eigen::MatrixXd::Zero(G, G), lapse_outer = Eigen::MatrixXd::Zero(G, G);
-  Eigen::VectorXd cross = Eigen::VectorXd::Zero(G), xbar(G), v(G);
+  const bool derivatives = want != Want::value, dense = P <= kDensePairs, exact = want == Want::exact;
+  Eigen::VectorXd alpha, gamma;
+  Eigen::MatrixXd M, H;
+  if (derivatives) {
+    alpha = gamma = Eigen::VectorXd::Zero(P);
+    if (dense) M = Eigen::MatrixXd::Zero(P, P);
+    else H = Eigen::MatrixXd::Zero(G, G);
+  }
   double gl = 0.0, hll = 0.0;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> Z(6, G);
+  Eigen::Matrix<double, 6, 6> C;
   for (size_t t = 0; t < rows.size(); ++t) {
     const double om = pb.weight(t);
     if (om == 0.0) continue;
     const ChoiceRow& r = rows[t];
-    const TrialTerms tt = trial_terms(r, dp.data(), lapse);
+    const TrialTerms tt = trial_terms(r, dp.data(), pe, lapse);
     e.f -= om * tt.log_q;
     if (!derivatives) continue;
-    // ∂/∂w of −log q = ωρ (x_k − x̄): accumulated per pair, then X^T α.
-    xbar.setZero();
-    for (int j = 0; j < 6; ++j) {
-      alpha[r.pair[j]] += om * tt.rho * ((j == r.chosen) - tt.s[j]);
-      beta[r.pair[j]] += om * tt.rho * tt.s[j];
-      xbar += tt.s[j] * X.row(r.pair[j]).transpose();
-    }
-    // Hessian in w: ρ·Cov_s(x) − ρ(1 − ρ)·v vᵀ with v = x̄ − x_k.
-    outer.selfadjointView<Eigen::Lower>().rankUpdate(xbar, om * tt.rho);
-    // The λ terms; q is floored so a vanishing chosen probability stays finite.
-    v = xbar - X.row(r.pair[r.chosen]).transpose();
-    if (tt.rho < 1.0) lapse_outer.selfadjointView<Eigen::Lower>().rankUpdate(v, om * tt.rho * (1.0 - tt.rho));
+    const double a = om * tt.rho, b = exact ? om * tt.rho * (1.0 - tt.rho) : 0.0;
+    // q is floored so a vanishing chosen probability stays finite.
     const double sk = tt.s[r.chosen], dq = 1.0 / 6.0 - sk, q = std::max(tt.q, 1e-300);
+    const double c = exact ? om * sk / (6.0 * q * q) : 0.0;
+    std::array<double, 6> u;
+    for (int j = 0; j < 6; ++j) u[j] = tt.s[j] - (j == r.chosen);
+    // ∂/∂w of −log q = −ωρ Zᵀu; the w–λ coupling ω s_k/(6q²) Zᵀu.
+    for (int j = 0; j < 6; ++j) alpha[r.pair[j]] -= a * u[j], gamma[r.pair[j]] += c * u[j];
     gl -= om * dq / q;
     hll += om * dq * dq / (q * q);
-    cross += om * sk / (6.0 * q * q) * v;
+    for (int i = 0; i < 6; ++i)
+      for (int j = i; j < 6; ++j) C(i, j) = C(j, i) = a * ((i == j ? tt.s[i] : 0.0) - tt.s[i] * tt.s[j]) - b * u[i] * u[j];
+    if (dense) {
+      for (int i = 0; i < 6; ++i)
+        for (int j = i; j < 6; ++j) {
+          // Upper triangle of M (pair indices ordered); symmetrised below.
+          const int p = std::min(r.pair[i], r.pair[j]), q2 = std::max(r.pair[i], r.pair[j]);
+          M(p, q2) += C(i, j);
+        }
+    } else {
+      for (int j = 0; j < 6; ++j) Z.row(j) = X.row(r.pair[j]);
+      H.noalias() += Z.transpose() * C * Z;
+    }
   }
   if (!derivatives) return e;
+  if (dense) {
+    M.triangularView<Eigen::StrictlyLower>() = M.transpose().triangularView<Eigen::StrictlyLower>();
+    H = X.transpose() * (M * X);
+  }
   e.g.resize(G + 1);
   e.g.head(G) = X.transpose() * alpha;
   e.g[G] = gl;
-  Eigen::MatrixXd cov = X.transpose() * beta.asDiagonal() * X;
-  cov -= outer.selfadjointView<Eigen::Lower>().toDenseMatrix();
-  e.H_psd = Eigen::MatrixXd::Zero(G + 1, G + 1);
-  e.H_psd.topLeftCorner(G, G) = cov;
-  e.H_psd(G, G) = hll;
-  e.H = e.H_psd;
-  e.H.topLeftCorner(G, G) -= lapse_outer.selfadjointView<Eigen::Lower>().toDenseMatrix();
-  e.H.block(0, G, G, 1) = cross;
-  e.H.block(G, 0, 1, G) = cross.transpose();
+  e.H = Eigen::MatrixXd::Zero(G + 1, G + 1);
+  e.H.topLeftCorner(G, G) = H;
+  e.H(G, G) = hll;
+  if (exact) {
+    const Eigen::VectorXd cross = X.transpose() * gamma;
+    e.H.block(0, G, G, 1) = cross;
+    e.H.block(G, 0, 1, G) = cross.transpose();
+  }
   return e;
 }
 
-// Newton direction on the free variables: the exact Hessian where it is
-// positive definite there, else the semidefinite one, with a tiny ridge
-// relative to its diagonal so flat directions do not blow up.
-Eigen::VectorXd newton_direction(const Evaluation& e, const std::vector<int>& free) {
+// Newton direction on the free variables: with the exact Hessian where it is
+// positive definite there, else with its semidefinite part (psd evaluates it
+// on demand), a tiny ridge relative to the diagonal so flat directions do not
+// blow up.
+template <class Psd>
+Eigen::VectorXd newton_direction(const Evaluation& e, const std::vector<int>& free, Psd&& psd) {
   const int n = static_cast<int>(free.size());
   Eigen::VectorXd gF(n);
   for (int a = 0; a < n; ++a) gF[a] = e.g[free[a]];
-  for (const Eigen::MatrixXd* H : {&e.H, &e.H_psd}) {
-    Eigen::MatrixXd HF(n, n);
+  Eigen::MatrixXd HF(n, n);
+  auto solve = [&](const Eigen::MatrixXd& H, Eigen::VectorXd& d) {
     for (int a = 0; a < n; ++a)
-      for (int b = 0; b < n; ++b) HF(a, b) = (*H)(free[a], free[b]);
+      for (int b = 0; b < n; ++b) HF(a, b) = H(free[a], free[b]);
     const double ridge = 1e-12 * std::max(1e-300, HF.diagonal().cwiseAbs().maxCoeff());
     HF.diagonal().array() += ridge;
     Eigen::LLT<Eigen::MatrixXd> llt(HF);
-    if (llt.info() == Eigen::Success) return -llt.solve(gF);
-  }
+    if (llt.info() != Eigen::Success) return false;
+    d = -llt.solve(gF);
+    return true;
+  };
+  Eigen::VectorXd d;
+  if (solve(e.H, d)) return d;
+  const Eigen::MatrixXd H_psd = psd();
+  if (solve(H_psd, d)) return d;
   // Both failed (numerically singular): a scaled gradient step.
-  Eigen::VectorXd d(n);
-  for (int a = 0; a < n; ++a) d[a] = -gF[a] / std::max(1e-300, std::abs(e.H_psd(free[a], free[a])));
+  d.resize(n);
+  for (int a = 0; a < n; ++a) d[a] = -gF[a] / std::max(1e-300, std::abs(H_psd(free[a], free[a])));
   return d;
 }
 
@@ -130,15 +184,16 @@ Eigen::VectorXd newton_direction(const Evaluation& e, const std::vector<int>& fr
 
 double choice_nll(const ChoiceProblem& pb, const std::vector<double>& dp, double lapse) {
   double f = 0.0;
+  const PairExp pe = pair_exponentials(dp.data(), static_cast<int>(dp.size()));
   for (size_t t = 0; t < pb.rows->size(); ++t) {
     const double om = pb.weight(t);
-    if (om != 0.0) f -= om * trial_terms((*pb.rows)[t], dp.data(), lapse).log_q;
+    if (om != 0.0) f -= om * trial_terms((*pb.rows)[t], dp.data(), pe, lapse).log_q;
   }
   return f;
 }
 
 std::array<double, 6> choice_probabilities(const ChoiceRow& row, const std::vector<double>& dp, double lapse) {
-  const TrialTerms t = trial_terms(row, dp.data(), lapse);
+  const TrialTerms t = trial_terms(row, dp.data(), pair_exponentials(dp.data(), static_cast<int>(dp.size())), lapse);
   std::array<double, 6> p;
   for (int j = 0; j < 6; ++j) p[j] = (1.0 - lapse) * t.s[j] + lapse / 6.0;
   return p;
@@ -180,7 +235,7 @@ FixedChoiceFit fit_choice_fixed(const Eigen::MatrixXd& X, const ChoiceProblem& p
     return x;
   };
   FixedChoiceFit out;
-  Evaluation e = evaluate(X, pb, th.head(G), th[G], true);
+  Evaluation e = evaluate(X, pb, th.head(G), th[G], Want::exact);
   for (int it = 0; it < max_iterations; ++it) {
     out.iterations = it;
     // Bound-active variables: at a bound with the gradient pushing outward.
@@ -193,23 +248,24 @@ FixedChoiceFit fit_choice_fixed(const Eigen::MatrixXd& X, const ChoiceProblem& p
       if (!at_low && !at_high) free.push_back(i);
     }
     if (free.empty()) break;
-    const Eigen::VectorXd dF = newton_direction(e, free);
+    const Eigen::VectorXd dF =
+        newton_direction(e, free, [&] { return evaluate(X, pb, th.head(G), th[G], Want::psd).H; });
     double decrement = 0.0;
     Eigen::VectorXd d = Eigen::VectorXd::Zero(G + 1);
     for (size_t a = 0; a < free.size(); ++a) d[free[a]] = dF[a], decrement -= dF[a] * e.g[free[a]];
     // Converged: the Newton decrement (the NLL still to gain on this face) is
     // at the level of rounding in a sum over trials.
-    if (decrement < 1e-12 * std::max(1.0, std::abs(e.f))) break;
+    if (decrement < 1e-15 * std::max(1.0, std::abs(e.f))) break;
     double step = 1.0;
     bool moved = false;
     for (int bt = 0; bt < 50; ++bt, step *= 0.5) {
       const Eigen::VectorXd tn = project(th + step * d);
-      const Evaluation en = evaluate(X, pb, tn.head(G), tn[G], false);
+      const Evaluation en = evaluate(X, pb, tn.head(G), tn[G], Want::value);
       // Armijo along the projected path.
       if (en.f <= e.f + 1e-4 * e.g.dot(tn - th)) {
         moved = en.f < e.f;
         th = tn;
-        e = evaluate(X, pb, th.head(G), th[G], true);
+        e = evaluate(X, pb, th.head(G), th[G], Want::exact);
         break;
       }
     }
@@ -248,6 +304,11 @@ struct Best {
   std::mutex mutex;
   ChoiceFitResult result;
   bool set = false;
+  bool get(std::vector<double>& w, double& lapse) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (set) w = result.w, lapse = result.lapse;
+    return set;
+  }
   void offer(const std::vector<double>& w, double lapse, double nll) {
     std::lock_guard<std::mutex> lock(mutex);
     if (!set || nll < result.nll) result.w = w, result.lapse = lapse, result.nll = nll, set = true;
@@ -291,8 +352,12 @@ ChoiceFitResult fit_choice(const ChoiceProblem& pb, const ChoiceFitOptions& o,
       for (int p = 0; p < P.pairs; ++p) X.row(p) = Eigen::Map<const Eigen::RowVectorXd>(P.row(p, phase[p]), G);
     };
     fill();
-    // Start at a moderate inverse temperature: a typical pair distance of 1.
-    {
+    // The start's direction only chooses its first alignment. The solve there
+    // (convex for λ = 0) starts from the best weights found so far, which are
+    // near the optimum of most alignments, or else at a moderate inverse
+    // temperature (a typical pair distance of 1).
+    double lapse = lapse0;
+    if (!best.get(w, lapse)) {
       double mean = 0.0;
       for (int p : rows) mean += X.row(p).dot(Eigen::Map<const Eigen::VectorXd>(w.data(), G));
       mean /= std::max<size_t>(1, rows.size());
@@ -300,7 +365,6 @@ ChoiceFitResult fit_choice(const ChoiceProblem& pb, const ChoiceFitOptions& o,
       if (!is_warm && mean > 0)
         for (double& x : w) x /= mean;
     }
-    double lapse = lapse0;
     int solves = 0, iterations = 0, stale = 0;
     double start_best = std::numeric_limits<double>::infinity();
     for (int round = 0; round < o.max_rounds; ++round) {

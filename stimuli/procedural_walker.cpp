@@ -252,6 +252,36 @@ const std::array<std::pair<double, double>, 12>& style_bounds() {
   return b;
 }
 
+// Unit direction from the male to the female group mean, each entry in units
+// of its individual spread (the means are about 5.2 spreads apart).
+std::vector<double> group_axis() {
+  const auto& priors = style_priors();
+  std::vector<double> axis(priors.size());
+  double norm = 0;
+  for (size_t k = 0; k < priors.size(); ++k) {
+    axis[k] = (priors[k].female - priors[k].male) / priors[k].spread;
+    norm += axis[k] * axis[k];
+  }
+  for (double& a : axis) a /= std::sqrt(norm);
+  return axis;
+}
+
+// Individual variation along the group axis is capped at this many spreads,
+// so only the designated walkers cross toward the other group (unbounded, M1
+// of default21 drew 2.8 spreads toward the female mean).
+constexpr double kAxisCap = 1.5;
+
+// A walker's individual deviation, in spreads: one truncated normal per
+// entry, its component along the group axis capped at ±kAxisCap.
+std::vector<double> individual_deviation(SplitMix64& rng, const std::vector<double>& axis) {
+  std::vector<double> z(axis.size());
+  double along = 0;
+  for (size_t k = 0; k < z.size(); ++k) along += axis[k] * (z[k] = rng.normal());
+  const double excess = along - std::clamp(along, -kAxisCap, kAxisCap);
+  for (size_t k = 0; k < z.size(); ++k) z[k] -= excess * axis[k];
+  return z;
+}
+
 }  // namespace
 
 std::vector<double> GaitStyle::to_vector() const {
@@ -314,21 +344,26 @@ std::vector<WalkerDraw> default21_styles(uint64_t seed) {
   SplitMix64 rng{seed};
   const auto& priors = style_priors();
   const auto& bounds = style_bounds();
+  const std::vector<double> axis = group_axis();
   std::vector<WalkerDraw> out;
   for (int i = 0; i < 21; ++i) {
     const bool male = i < 14;
     WalkerDraw d;
     d.id = male ? "M" + std::to_string(i + 1) : "F" + std::to_string(i - 13);
     d.label = male ? "male" : "female";
-    // Like the paper's F1 and M14, one walker of each group moves most of the
-    // way toward the other group's typical style (the observer should place
-    // them against their label).
-    d.ambiguity = (d.id == "M14" || d.id == "F1") ? 0.7 : 0.0;
+    // Like the paper's F1 and M14, one walker of each group walks like the
+    // other group, so the observer places them against their label. Their
+    // individual spread is halved so their own draw cannot undo the move
+    // (with 70 % and the full spread, M14 stayed nearer the male walkers).
+    const bool ambiguous = d.id == "M14" || d.id == "F1";
+    d.ambiguity = ambiguous ? 0.9 : 0.0;
+    d.spread = ambiguous ? 0.5 : 1.0;
+    const std::vector<double> z = individual_deviation(rng, axis);
     std::vector<double> v(priors.size());
     for (size_t k = 0; k < priors.size(); ++k) {
       const double own = male ? priors[k].male : priors[k].female;
       const double other = male ? priors[k].female : priors[k].male;
-      const double value = own + d.ambiguity * (other - own) + priors[k].spread * rng.normal();
+      const double value = own + d.ambiguity * (other - own) + d.spread * priors[k].spread * z[k];
       // Rounded so the stored style is exactly what generated the frames.
       v[k] = std::round(std::clamp(value, bounds[k].first, bounds[k].second) * 1e5) / 1e5;
     }
@@ -359,9 +394,9 @@ Result<StimulusSet> builtin_stimulus_set(const std::string& name) {
     nlohmann::json style = nlohmann::json::object();
     for (size_t k = 0; k < w.style.size(); ++k) style[set.style_names[k]] = w.style[k];
     w.source = {{"generator",
-                 {{"name", "plm-procedural-gait"}, {"version", 1}, {"set", name},
+                 {{"name", "plm-procedural-gait"}, {"version", 2}, {"set", name},
                   {"seed", kDefault21Seed}, {"index", i}, {"group", d.label},
-                  {"ambiguity", d.ambiguity}, {"frame_rate", 120.0}, {"style", style}}}};
+                  {"ambiguity", d.ambiguity}, {"spread", d.spread}, {"frame_rate", 120.0}, {"style", style}}}};
     set.walkers.push_back(std::move(w));
   }
   set.hash = compute_stimulus_set_hash(set);

@@ -54,6 +54,7 @@ struct WalkerDraw {
   std::string label;  // "male" or "female"
   GaitStyle style;
   double ambiguity = 0.0;  // fraction moved toward the other group's mean
+  double spread = 1.0;     // individual spread, as a fraction of the group's
 };
 std::vector<WalkerDraw> default21_styles(uint64_t seed);
 

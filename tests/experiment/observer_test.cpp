@@ -53,6 +53,103 @@ std::string write(const std::string& name, const std::string& text) {
   return p.string();
 }
 
+// A small hand-made set (no clips): six walkers whose 2-D style vectors put
+// them at known places, for tests that must not move when default21 does.
+plm::StimulusSet small_set() {
+  plm::StimulusSet s;
+  s.name = "small";
+  s.style_names = {"x", "y"};
+  const double xy[6][2] = {{0, 0}, {1, 0}, {0, 2}, {3, 1}, {2, 3}, {4, 4}};
+  for (int i = 0; i < 6; ++i) {
+    plm::Walker w;
+    w.id = std::string(1, char('A' + i));
+    w.style = {xy[i][0], xy[i][1]};
+    s.walkers.push_back(w);
+  }
+  return s;
+}
+
+// The observer's answers over `trials` trials cycling through fixed
+// quadruples: "T" for a timeout, else the two positions clicked and the
+// response time in ms.
+std::string transcript(SimulatedObserver& o, int trials) {
+  static const std::array<std::string, 4> quads[3] = {
+      {"A", "B", "C", "D"}, {"F", "C", "E", "A"}, {"B", "D", "F", "E"}};
+  std::string out;
+  for (int i = 0; i < trials; ++i) {
+    ObserverResponse r = o.respond(quads[i % 3], 3.0);
+    if (r.timeout) out += "T ";
+    else out += std::to_string(r.first) + std::to_string(r.second) + ":" +
+                std::to_string(std::lround(1000 * r.second_click_s)) + " ";
+  }
+  return out;
+}
+
+// Four walkers with a planted truth whose six distances have mean 1, so the
+// observer's scaling leaves them as written: AB 0.5, AC 0.8, AD 1.0, BC 1.1,
+// BD 1.2, CD 1.4 (in the observer's pair order for the screen A, B, C, D).
+const double kFourTruth[6] = {0.5, 0.8, 1.0, 1.1, 1.2, 1.4};
+
+plm::StimulusSet four_set() {
+  plm::StimulusSet s = small_set();
+  s.walkers.resize(4);
+  return s;
+}
+
+std::string four_truth_file() {
+  std::vector<std::vector<double>> d(4, std::vector<double>(4, 0.0));
+  int p = 0;
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b) d[a][b] = d[b][a] = kFourTruth[p++];
+  return write("four-truth.json", nlohmann::json{{"walkers", {"A", "B", "C", "D"}}, {"difference", d}}.dump());
+}
+
+SimulatedObserver four_observer(const nlohmann::json& keys) {
+  nlohmann::json j = {{"truth", {{"kind", "matrix"}, {"path", four_truth_file()}}}, {"timeout_rate", 0}, {"seed", 21}};
+  j.update(keys);
+  auto c = observer_config_from_json(j, "obs.json");
+  EXPECT_TRUE(c.ok()) << c.error().to_string();
+  auto o = SimulatedObserver::create(*c, four_set(), 0);
+  EXPECT_TRUE(o.ok()) << o.error().to_string();
+  return std::move(o).value();
+}
+
+// How often each walker pair (kFourTruth order) was chosen over `trials`
+// trials; the screen order of the four walkers rotates so positions matter.
+std::array<int, 6> pair_counts(SimulatedObserver& o, int trials) {
+  std::array<std::string, 4> w{"A", "B", "C", "D"};
+  std::array<int, 6> n{};
+  for (int t = 0; t < trials; ++t) {
+    std::rotate(w.begin(), w.begin() + 1, w.end());
+    ObserverResponse r = o.respond(w, 100.0);
+    if (r.timeout) continue;
+    int a = w[size_t(r.first)][0] - 'A', b = w[size_t(r.second)][0] - 'A';
+    if (a > b) std::swap(a, b);
+    static const int index[4][4] = {{-1, 0, 1, 2}, {0, -1, 3, 4}, {1, 3, -1, 5}, {2, 4, 5, -1}};
+    ++n[size_t(index[a][b])];
+  }
+  return n;
+}
+
+// The choice probabilities the softmax rule promises: (1 - lapse) softmax(-d/T) + lapse/6.
+std::array<double, 6> softmax_probabilities(double temperature, double lapse) {
+  std::array<double, 6> p{};
+  double sum = 0;
+  for (int k = 0; k < 6; ++k) sum += p[k] = std::exp(-kFourTruth[k] / temperature);
+  for (double& x : p) x = (1 - lapse) * x / sum + lapse / 6;
+  return p;
+}
+
+double chi_square(const std::array<int, 6>& n, const std::array<double, 6>& p) {
+  double total = 0, chi = 0;
+  for (int x : n) total += x;
+  for (int k = 0; k < 6; ++k) chi += (n[k] - total * p[k]) * (n[k] - total * p[k]) / (total * p[k]);
+  return chi;
+}
+
+// chi-square with 5 degrees of freedom exceeds this with probability 0.001.
+constexpr double kChi5At001 = 20.515;
+
 }  // namespace
 
 TEST(SimulatedObserver, LowNoiseObserverFollowsTheStyleTruth) {
@@ -74,6 +171,27 @@ TEST(SimulatedObserver, LowNoiseObserverFollowsTheStyleTruth) {
   };
   auto wrong = [&](const std::string& a, const std::string& b) { return o->truth(relabel(a), relabel(b)); };
   EXPECT_LT(agreement(*o, wrong), 0.35);
+}
+
+// The observer's own style truth on default21 puts F1 with the male walkers
+// and M14 with the female ones (docs/plm-stimuli.md); every other walker is
+// nearer its own group.
+TEST(SimulatedObserver, StyleTruthPlacesF1AndM14WithTheOtherGroup) {
+  auto o = *SimulatedObserver::create(ObserverConfig{}, set21(), 0);
+  for (const plm::Walker& w : set21().walkers) {
+    double to[2] = {0, 0};  // mean distance to the other males, females
+    int count[2] = {0, 0};
+    for (const plm::Walker& v : set21().walkers) {
+      if (v.id == w.id) continue;
+      const int g = v.label == "male" ? 0 : 1;
+      to[g] += o.truth(w.id, v.id), ++count[g];
+    }
+    const double male = to[0] / count[0], female = to[1] / count[1];
+    const bool nearer_males = male < female;
+    const bool against_label = w.id == "F1" || w.id == "M14";
+    EXPECT_EQ(nearer_males, (w.label == "male") != against_label)
+        << w.id << ": to males " << male << ", to females " << female;
+  }
 }
 
 TEST(SimulatedObserver, NoiseLowersAgreementAndLapsesAndTimeoutsHaveTheirRates) {
@@ -181,4 +299,138 @@ TEST(SimulatedObserver, ShippedObserversLoad) {
     ASSERT_TRUE(c.ok()) << c.error().to_string();
     EXPECT_TRUE(SimulatedObserver::create(*c, set21(), 1).ok()) << name;
   }
+}
+
+// The argmin observer's answers, recorded before the choice rule existed: a
+// fixed seed must keep giving the same sessions.
+TEST(SimulatedObserver, ArgminAnswersAreUnchanged) {
+  ObserverConfig c;
+  c.noise_sd = 0.3;
+  c.lapse_rate = 0.1;
+  c.timeout_rate = 0.1;
+  c.seed = 11;
+  auto o = SimulatedObserver::create(c, small_set(), 0);
+  ASSERT_TRUE(o.ok()) << o.error().to_string();
+  EXPECT_EQ(transcript(*o, 40),
+            "01:2322 20:2000 31:1966 10:833 T 32:1578 10:1966 T 31:1750 32:1938 12:2177 T T 31:2107 30:1680 "
+            "01:1953 13:1160 02:2159 02:1683 31:1363 21:1440 T 21:1888 10:1995 12:1959 T T 01:1365 02:1778 "
+            "21:1828 10:2036 T T T 12:1696 31:2019 01:2181 13:1000 13:2361 02:2767 ");
+}
+
+TEST(SimulatedObserver, ArgminIsTheDefaultRuleAndIgnoresTheTemperature) {
+  // The same answers through an observer file: without choice_rule, with it
+  // spelled out, and with a temperature that argmin does not use.
+  auto transcript_of = [](nlohmann::json j) {
+    nlohmann::json base = {{"truth", {{"kind", "style"}}}, {"noise_sd", 0.3}, {"lapse_rate", 0.1},
+                           {"timeout_rate", 0.1}, {"seed", 11}};
+    base.update(j);
+    auto c = observer_config_from_json(base, "obs.json");
+    EXPECT_TRUE(c.ok()) << c.error().to_string();
+    auto o = *SimulatedObserver::create(*c, small_set(), 0);
+    return transcript(o, 40);
+  };
+  ObserverConfig c;
+  c.noise_sd = 0.3, c.lapse_rate = 0.1, c.timeout_rate = 0.1, c.seed = 11;
+  auto direct = *SimulatedObserver::create(c, small_set(), 0);
+  const std::string expected = transcript(direct, 40);
+  EXPECT_EQ(transcript_of(nlohmann::json::object()), expected);
+  EXPECT_EQ(transcript_of({{"choice_rule", "argmin"}}), expected);
+  EXPECT_EQ(transcript_of({{"choice_rule", "argmin"}, {"temperature", 5.0}}), expected);
+}
+
+TEST(SimulatedObserver, SoftmaxChoiceFrequenciesMatchTheSoftmaxProbabilities) {
+  const int trials = 20000;
+  // T = 0.3 and 10 % lapses: every pair is chosen often enough for chi-square.
+  auto o = four_observer({{"choice_rule", "softmax"}, {"temperature", 0.3}, {"lapse_rate", 0.1}});
+  const std::array<int, 6> n = pair_counts(o, trials);
+  EXPECT_LT(chi_square(n, softmax_probabilities(0.3, 0.1)), kChi5At001)
+      << n[0] << " " << n[1] << " " << n[2] << " " << n[3] << " " << n[4] << " " << n[5];
+  // Negative controls: the same counts against a wrong temperature, and an
+  // argmin observer's counts against these probabilities, fail the bound.
+  EXPECT_GT(chi_square(n, softmax_probabilities(0.6, 0.1)), 10 * kChi5At001);
+  EXPECT_GT(chi_square(n, softmax_probabilities(0.15, 0.1)), 10 * kChi5At001);
+  auto argmin = four_observer({{"noise_sd", 0.3}, {"lapse_rate", 0.1}});
+  EXPECT_GT(chi_square(pair_counts(argmin, trials), softmax_probabilities(0.3, 0.1)), 10 * kChi5At001);
+}
+
+TEST(SimulatedObserver, SoftmaxTemperatureLimits) {
+  // Small T: the closest pair (A, B) nearly always; lapses still pick at random.
+  auto cold = four_observer({{"choice_rule", "softmax"}, {"temperature", 0.01}, {"lapse_rate", 0}});
+  std::array<int, 6> n = pair_counts(cold, 2000);
+  EXPECT_GE(n[0], 1998);
+  auto cold_lapsing = four_observer({{"choice_rule", "softmax"}, {"temperature", 0.01}, {"lapse_rate", 0.3}});
+  n = pair_counts(cold_lapsing, 6000);
+  EXPECT_NEAR(n[0] / 6000.0, 0.7 + 0.3 / 6, 0.02);
+  // Large T: every pair alike.
+  auto hot = four_observer({{"choice_rule", "softmax"}, {"temperature", 1000}, {"lapse_rate", 0}});
+  n = pair_counts(hot, 12000);
+  EXPECT_LT(chi_square(n, {1. / 6, 1. / 6, 1. / 6, 1. / 6, 1. / 6, 1. / 6}), kChi5At001);
+}
+
+TEST(SimulatedObserver, SoftmaxKeepsTheRandomStreamAlignedAcrossTrials) {
+  // The response times come from the same stream whatever pair is chosen:
+  // observers differing only in temperature and lapses click at the same times.
+  auto a = four_observer({{"choice_rule", "softmax"}, {"temperature", 0.01}, {"lapse_rate", 0}});
+  auto b = four_observer({{"choice_rule", "softmax"}, {"temperature", 5.0}, {"lapse_rate", 0.5}});
+  int differ = 0;
+  for (int t = 0; t < 200; ++t) {
+    auto ra = a.respond({"A", "B", "C", "D"}, 100), rb = b.respond({"A", "B", "C", "D"}, 100);
+    EXPECT_EQ(ra.second_click_s, rb.second_click_s) << t;
+    differ += std::min(ra.first, ra.second) != std::min(rb.first, rb.second) ||
+              std::max(ra.first, ra.second) != std::max(rb.first, rb.second);
+  }
+  EXPECT_GT(differ, 50);  // the choices themselves do differ
+}
+
+TEST(SimulatedObserver, ChoiceRuleKeysAreCheckedAndRoundTrip) {
+  auto f = [](const std::string& text) {
+    auto r = observer_config_from_json(nlohmann::json::parse(text), "o.json");
+    return r.ok() ? std::string("ok") : r.error().to_string();
+  };
+  EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "choice_rule": "softmax"})"), "ok");
+  EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "choice_rule": "probit"})"),
+            "o.json:key choice_rule: expected \"argmin\" or \"softmax\"");
+  EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "choice_rule": 1})"), "o.json:key choice_rule: expected a string");
+  EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "choice_rule": "softmax", "temperature": 0})"),
+            "o.json:key temperature: must be above 0");
+  EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "choice_rule": "softmax", "temperature": -0.1})"),
+            "o.json:key temperature: expected a number in [0, 1000]");
+  EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "temperature": "warm"})"), "o.json:key temperature: expected a number");
+  // Non-finite temperatures cannot come from a file, but can from code.
+  for (double t : {HUGE_VAL, std::nan("")}) {
+    auto r = observer_config_from_json(nlohmann::json{{"truth", {{"kind", "style"}}}, {"temperature", t}}, "o.json");
+    ASSERT_FALSE(r.ok()) << t;
+    EXPECT_EQ(r.error().to_string(), "o.json:key temperature: expected a number in [0, 1000]");
+  }
+
+  auto c = observer_config_from_json(
+      nlohmann::json::parse(R"({"truth": {"kind": "style"}, "choice_rule": "softmax", "temperature": 0.25})"), "o.json");
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(c->choice_rule, ChoiceRule::softmax);
+  EXPECT_EQ(c->temperature, 0.25);
+  nlohmann::json j = to_json(*c);
+  EXPECT_EQ(j["choice_rule"], "softmax");
+  EXPECT_EQ(j["temperature"], 0.25);
+  auto back = observer_config_from_json(j, "o.json");
+  ASSERT_TRUE(back.ok()) << back.error().to_string();
+  EXPECT_EQ(back->choice_rule, ChoiceRule::softmax);
+  EXPECT_EQ(back->temperature, 0.25);
+  EXPECT_EQ(to_json(*back), j);
+  EXPECT_EQ(to_json(ObserverConfig{})["choice_rule"], "argmin");
+}
+
+TEST(SimulatedObserver, SoftmaxE2eObserverIsTheMetricObserverWithTheChoiceRule) {
+  const std::string dir = std::string(PLM_SOURCE_DIR) + "/tests/e2e/data/";
+  auto soft = load_observer_config(dir + "truth-softmax-observer.json");
+  auto argmin = load_observer_config(dir + "truth-metric-observer.json");
+  ASSERT_TRUE(soft.ok()) << soft.error().to_string();
+  ASSERT_TRUE(argmin.ok()) << argmin.error().to_string();
+  EXPECT_EQ(soft->choice_rule, ChoiceRule::softmax);
+  EXPECT_EQ(soft->temperature, 0.1);
+  EXPECT_EQ(soft->truth_kind, TruthKind::metric);
+  EXPECT_EQ(soft->truth_path, "truth-angles-manhattan-metric.json");
+  nlohmann::json a = to_json(*soft), b = to_json(*argmin);
+  for (auto* j : {&a, &b})
+    for (const char* key : {"choice_rule", "temperature", "noise_sd"}) j->erase(key);
+  EXPECT_EQ(a, b);
 }

@@ -254,47 +254,121 @@ TEST(ProceduralWalker, GroupTendencies) {
   EXPECT_GT(f / 7, m / 14);
 }
 
-// Standardised style vectors separate the groups (what the simulated observer
-// relies on): mean between-group distance clearly exceeds the within-group
-// one, yet the set's designated ambiguous walkers sit nearer the other group.
-TEST(ProceduralWalker, StyleDistanceSeparatesGroupsWithOverlap) {
-  const StimulusSet& set = default21();
-  const size_t n = set.walkers.size(), d = set.style_names.size();
-  std::vector<std::vector<double>> z(n, std::vector<double>(d));
-  for (size_t k = 0; k < d; ++k) {
-    double mean = 0, var = 0;
-    for (const Walker& w : set.walkers) mean += w.style[k] / n;
-    for (const Walker& w : set.walkers) var += (w.style[k] - mean) * (w.style[k] - mean) / (n - 1);
-    for (size_t i = 0; i < n; ++i) z[i][k] = (set.walkers[i].style[k] - mean) / std::sqrt(var);
+// The simulated observer's style truth (experiment/observer.cpp): Euclidean
+// distance of style vectors whose entries are centred and scaled to unit SD
+// (population SD) over the set; a constant entry is skipped.
+std::vector<std::vector<double>> style_truth(const std::vector<std::vector<double>>& styles) {
+  const size_t n = styles.size(), d = styles[0].size();
+  std::vector<double> mean(d, 0.0), var(d, 0.0);
+  for (const auto& s : styles)
+    for (size_t k = 0; k < d; ++k) mean[k] += s[k] / double(n);
+  for (const auto& s : styles)
+    for (size_t k = 0; k < d; ++k) var[k] += (s[k] - mean[k]) * (s[k] - mean[k]) / double(n);
+  std::vector<std::vector<double>> t(n, std::vector<double>(n, 0.0));
+  for (size_t a = 0; a < n; ++a)
+    for (size_t b = 0; b < n; ++b) {
+      double sum = 0;
+      for (size_t k = 0; k < d; ++k) {
+        if (var[k] <= 1e-12) continue;
+        const double x = (styles[a][k] - styles[b][k]) / std::sqrt(var[k]);
+        sum += x * x;
+      }
+      t[a][b] = std::sqrt(sum);
+    }
+  return t;
+}
+
+// A walker's mean truth distance to the other members of each group.
+struct GroupDistance {
+  double male = 0, female = 0;
+  double own_over_other(const std::string& label) const {
+    return label == "male" ? male / female : female / male;
   }
-  auto dist = [&](size_t a, size_t b) {
-    double s = 0;
-    for (size_t k = 0; k < d; ++k) s += (z[a][k] - z[b][k]) * (z[a][k] - z[b][k]);
-    return std::sqrt(s);
-  };
+};
+
+GroupDistance group_distance(const std::vector<std::vector<double>>& t, const std::vector<std::string>& labels,
+                             size_t i) {
+  GroupDistance g;
+  int males = 0, females = 0;
+  for (size_t j = 0; j < t.size(); ++j) {
+    if (j == i) continue;
+    if (labels[j] == "male") g.male += t[i][j], ++males;
+    else g.female += t[i][j], ++females;
+  }
+  g.male /= males, g.female /= females;
+  return g;
+}
+
+// Walkers' ids, labels and style truth distances.
+struct StyleTruth {
+  std::vector<std::string> ids, labels;
+  std::vector<std::vector<double>> t;
+};
+
+StyleTruth truth_of(const StimulusSet& set) {
+  StyleTruth d;
+  std::vector<std::vector<double>> styles;
+  for (const Walker& w : set.walkers) d.ids.push_back(w.id), d.labels.push_back(w.label), styles.push_back(w.style);
+  d.t = style_truth(styles);
+  return d;
+}
+
+// The same for the walkers default21's generator draws from another seed.
+StyleTruth drawn_truth(uint64_t seed) {
+  StyleTruth d;
+  std::vector<std::vector<double>> styles;
+  for (const WalkerDraw& w : default21_styles(seed)) {
+    d.ids.push_back(w.id), d.labels.push_back(w.label);
+    styles.push_back(w.style.to_vector());
+  }
+  d.t = style_truth(styles);
+  return d;
+}
+
+// Standardised style vectors separate the groups (what the simulated observer
+// relies on): mean between-group distance clearly exceeds the within-group one.
+TEST(ProceduralWalker, StyleDistanceSeparatesGroups) {
+  const StyleTruth d = truth_of(default21());
   double within = 0, between = 0;
   int nw = 0, nb = 0;
-  for (size_t a = 0; a < n; ++a)
-    for (size_t b = a + 1; b < n; ++b) {
-      if (set.walkers[a].label == set.walkers[b].label) within += dist(a, b), ++nw;
-      else between += dist(a, b), ++nb;
+  for (size_t a = 0; a < d.t.size(); ++a)
+    for (size_t b = a + 1; b < d.t.size(); ++b) {
+      if (d.labels[a] == d.labels[b]) within += d.t[a][b], ++nw;
+      else between += d.t[a][b], ++nb;
     }
   EXPECT_GT(between / nb, 1.2 * within / nw);
-  // Nearest-centroid labels: all but the ambiguous pair agree with the label.
-  int against = 0;
-  std::vector<std::string> misplaced;
-  for (size_t i = 0; i < n; ++i) {
-    double dm = 0, df = 0;
-    for (size_t j = 0; j < n; ++j) {
-      if (j == i) continue;
-      (set.walkers[j].label == "male" ? dm : df) += dist(i, j) / (set.walkers[j].label == "male" ? 14 - (i < 14) : 7 - (i >= 14));
+}
+
+// As the docs and the paper have it: in the observer's truth F1 is nearer the
+// male walkers and M14 nearer the female ones, by a clear margin; every other
+// walker (ambiguity 0, the negative control) is nearer its own group.
+TEST(ProceduralWalker, F1AndM14SitWithTheOtherGroupInTheStyleTruth) {
+  const StimulusSet& set = default21();
+  const StyleTruth d = truth_of(set);
+  for (size_t i = 0; i < d.ids.size(); ++i) {
+    const GroupDistance g = group_distance(d.t, d.labels, i);
+    const double ratio = g.own_over_other(d.labels[i]);
+    const std::string msg = d.ids[i] + ": to males " + std::to_string(g.male) + ", to females " + std::to_string(g.female);
+    if (d.ids[i] == "F1" || d.ids[i] == "M14") {
+      EXPECT_GT(ratio, 1.2) << msg;  // own group clearly further
+      EXPECT_EQ(set.walkers[i].source["generator"]["ambiguity"], 0.9) << msg;
+    } else {
+      EXPECT_LT(ratio, 0.9) << msg;  // own group clearly nearer
+      EXPECT_EQ(set.walkers[i].source["generator"]["ambiguity"], 0.0) << msg;
     }
-    const std::string nearer = dm < df ? "male" : "female";
-    if (nearer != set.walkers[i].label) ++against, misplaced.push_back(set.walkers[i].id);
   }
-  EXPECT_LE(against, 3);
-  EXPECT_GE(against, 1) << "no overlap between the groups at all";
-  for (const auto& id : misplaced) EXPECT_TRUE(id == "F1" || id == "M14") << id;
+}
+
+// Not a lucky seed: the generator puts F1 and M14 with the other group, by a
+// clear margin, for every one of 200 other seeds.
+TEST(ProceduralWalker, AmbiguousWalkersAreMisplacedWhateverTheSeed) {
+  for (uint64_t seed = kDefault21Seed + 1; seed <= kDefault21Seed + 200; ++seed) {
+    const StyleTruth d = drawn_truth(seed);
+    for (size_t i = 0; i < d.ids.size(); ++i) {
+      if (d.ids[i] != "F1" && d.ids[i] != "M14") continue;
+      EXPECT_GT(group_distance(d.t, d.labels, i).own_over_other(d.labels[i]), 1.1) << d.ids[i] << " seed " << seed;
+    }
+  }
 }
 
 }  // namespace
