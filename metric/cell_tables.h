@@ -42,6 +42,7 @@ struct FitCell {
   double nll = 0, aic = 0, accuracy = 0;
   double cv_nll = 0, cv_nll_se = 0, cv_accuracy = 0;  // per trial, participants held out
   std::vector<std::array<double, 3>> calibration;     // bins: mean predicted p, observed rate, count
+  double starts_at_best = 0.0;        // share of the final fit's starts that reached its optimum
   // Comparison with the table's best cell (bootstrap of the held-out criterion).
   double delta = 0.0;
   std::array<double, 2> delta_interval{0.0, 0.0};

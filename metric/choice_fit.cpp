@@ -5,7 +5,7 @@
 #include <limits>
 #include <mutex>
 #include <random>
-#include <unordered_set>
+#include <unordered_map>
 
 #include "metric/candidate_phases.h"
 #include "metric/parallel.h"
@@ -336,7 +336,13 @@ ChoiceFitResult fit_choice(const ChoiceProblem& pb, const ChoiceFitOptions& o,
   for (int s = 0; s < o.starts; ++s) starts.push_back(random_direction(rng, G, pb.excluded));
   const int threads = std::max(1, o.threads);
   const CandidatePhases C = candidate_phases(P, threads);
-  std::vector<std::unordered_set<uint64_t>> visited(threads);
+  // Per worker, which start first solved each alignment. A start that reaches
+  // an alignment already solved stops: from there it would follow that start's
+  // path (the solve is the unique optimum of a convex problem), so it shares
+  // that path's outcome. start_best and merged_into give each start's outcome.
+  std::vector<std::unordered_map<uint64_t, int>> visited(threads);
+  std::vector<double> start_best(starts.size(), std::numeric_limits<double>::infinity());
+  std::vector<int> merged_into(starts.size(), -1);
   Best best;
   std::mutex stats_mutex;
   ChoiceFitResult stats;
@@ -366,9 +372,13 @@ ChoiceFitResult fit_choice(const ChoiceProblem& pb, const ChoiceFitOptions& o,
         for (double& x : w) x /= mean;
     }
     int solves = 0, iterations = 0, stale = 0;
-    double start_best = std::numeric_limits<double>::infinity();
+    double& own_best = start_best[s];
     for (int round = 0; round < o.max_rounds; ++round) {
-      if (!visited[t].insert(h).second) break;
+      const auto [it, added] = visited[t].emplace(h, s);
+      if (!added) {
+        merged_into[s] = it->second;
+        break;
+      }
       const FixedChoiceFit f =
           fit_choice_fixed(X, pb, Eigen::Map<const Eigen::VectorXd>(w.data(), G), lapse, fit_lapse, o.lapse_max);
       ++solves;
@@ -381,9 +391,11 @@ ChoiceFitResult fit_choice(const ChoiceProblem& pb, const ChoiceFitOptions& o,
       const Eigen::VectorXd dp = X * Eigen::Map<const Eigen::VectorXd>(w.data(), G);
       const double nll = choice_nll(pb, std::vector<double>(dp.data(), dp.data() + dp.size()), lapse);
       best.offer(w, lapse, nll);
+      const bool improved = nll < own_best * (1 - 1e-12);
+      own_best = std::min(own_best, nll);
       if (h2 == h) break;
       h = h2;
-      if (nll < start_best * (1 - 1e-12)) start_best = nll, stale = 0;
+      if (improved) stale = 0;
       else if (++stale >= o.patience) break;
     }
     std::lock_guard<std::mutex> lock(stats_mutex);
@@ -396,6 +408,15 @@ ChoiceFitResult fit_choice(const ChoiceProblem& pb, const ChoiceFitOptions& o,
   r.solves = stats.solves;
   r.newton_iterations = stats.newton_iterations;
   for (const auto& v : visited) r.distinct_alignments += static_cast<int>(v.size());
+  // Each start's outcome: the best along its own path and along the paths it
+  // merged into (a chain; a cycle ends at the start it came from).
+  r.starts_run = static_cast<int>(starts.size());
+  for (size_t s = 0; s < starts.size(); ++s) {
+    double outcome = start_best[s];
+    std::vector<char> seen(starts.size(), 0);
+    for (int k = merged_into[s]; k >= 0 && !seen[k]; k = merged_into[k]) seen[k] = 1, outcome = std::min(outcome, start_best[k]);
+    r.starts_at_best += outcome <= r.nll + 1e-9 * std::max(1.0, std::abs(r.nll));
+  }
   return r;
 }
 

@@ -28,7 +28,7 @@ struct ChoiceRow {
 };
 
 struct ChoiceFitOptions {
-  int starts = 1000;      // random starts (alignments explored)
+  int starts = 100;       // random starts (alignments explored); see ChoiceFitResult::starts_at_best
   uint64_t seed = 1;
   int threads = 2;
   int max_rounds = 100;   // align → solve rounds per start
@@ -55,6 +55,9 @@ struct ChoiceFitResult {
   int distinct_alignments = 0;
   int solves = 0;             // fixed-alignment solves
   int newton_iterations = 0;
+  // Starts whose path (or a path they joined) reached the best NLL (to 1e-9
+  // relative): evidence of whether more starts could find a better optimum.
+  int starts_run = 0, starts_at_best = 0;
 };
 
 // Fixed alignment: X holds each pair's aligned row (#pairs by G). Starts at

@@ -133,6 +133,7 @@ Metric FitTable::metric(int cell) const {
     m.fit["trials"] = trials;
     m.fit["participants"] = participants;
     m.fit["starts"] = choice_options.starts;
+    m.fit["starts_at_best"] = fc.starts_at_best;
   }
   nlohmann::json flags = nlohmann::json::array();
   if (fc.n_at_bound) flags.push_back("n at bound");
@@ -161,6 +162,7 @@ FitTable fit_table(const std::vector<WalkerFeatures>& features, const std::vecto
   table.samples = opt.samples;
   table.bootstrap = opt.bootstrap;
   table.bootstrap_unit = "pairs";
+  table.cross_validated = opt.cross_validate;
   const int threads = std::max(1, opt.fit.threads);
   const int P = static_cast<int>(pairs.size());
   std::vector<FitCell> cells = select_cells(opt.cells);
@@ -414,6 +416,7 @@ FitTable fit_choice_table(const std::vector<WalkerFeatures>& features, const Cho
   table.samples = opt.samples;
   table.bootstrap = opt.bootstrap;
   table.bootstrap_unit = "participants";
+  table.cross_validated = opt.cross_validate;
   table.trials = static_cast<int>(data.rows.size());
   table.participants = data.participants;
   table.agreement_ceiling = agreement_ceiling(data);
@@ -429,8 +432,10 @@ FitTable fit_choice_table(const std::vector<WalkerFeatures>& features, const Cho
   auto tick = [&] {
     if (opt.progress) opt.progress(std::min(1.0, static_cast<double>(++steps) / total_steps));
   };
+  // The outer searches evaluate a cell ~21 times: few starts each, warm from the
+  // previous evaluation's weights (the optimum moves little with n or s).
   ChoiceFitOptions inner = opt.choice;
-  inner.starts = std::max(20, opt.choice.starts / 10);
+  inner.starts = std::max(10, opt.choice.starts / 20);
   auto problem = [&](const PhaseGroupTable& T, const FitCell& c) {
     ChoiceProblem pb;
     pb.table = &T;
@@ -455,6 +460,7 @@ FitTable fit_choice_table(const std::vector<WalkerFeatures>& features, const Cho
     c.lapse = r.lapse;
     c.lapse_at_bound = fit_lapse && (r.lapse < 1e-6 || r.lapse > opt.choice.lapse_max - 1e-6);
     c.nll = r.nll;
+    c.starts_at_best = r.starts_run > 0 ? static_cast<double>(r.starts_at_best) / r.starts_run : 0.0;
     c.parameters = free_weights(c) + (fit_lapse ? 1 : 0) + shape_parameters(c);
     c.aic = 2.0 * c.parameters + 2.0 * c.nll;
     const std::vector<double> d = model_distances(cell_table[ci], c.w);

@@ -47,6 +47,7 @@ struct FitTable {
   FitOptions options;
   ChoiceFitOptions choice_options;
   int samples = 100;
+  bool cross_validated = false;
   int bootstrap = 0;
   std::string bootstrap_unit;              // "pairs" or "participants"
   // Choice method: the trials and the reference levels of accuracy.

@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
   CLI::App app{"plm-fit: fit the perceptual motion metric to a difference matrix (the paper's table)"};
   app.set_version_flag("--version", std::string("plm-fit ") + plm::kVersion);
   std::string stimuli = "default21", matrix, trials, out, method = "exact", model, cells;
-  int starts = 1000, samples = 100, bootstrap = 200, threads = plm::default_threads();
+  int starts = 1000, choice_starts = 100, samples = 100, bootstrap = 200, threads = plm::default_threads();
   double lapse = -1.0;
   unsigned long long seed = 1;
   bool no_cv = false;
@@ -72,7 +72,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 0.99));
   app.add_option("--cells", cells, "comma-separated cells to fit (e.g. angles-manhattan,all-sigmoid; default all)");
   app.add_option("--out", out, "output directory");
-  app.add_option("--starts", starts, "random starts per fit")->check(CLI::Range(1, 1000000));
+  app.add_option("--starts", starts, "random starts per fit of the difference method (default 1000)")
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("--choice-starts", choice_starts,
+                 "random starts per fit of the choice method (default 100; the table's 'starts at best' column "
+                 "says how many reached the optimum)")
+      ->check(CLI::Range(1, 1000000));
   app.add_option("--seed", seed, "random seed (recorded in the outputs)");
   app.add_option("--method", method, "exact (alternating NNLS) or gd (projected gradient descent)")
       ->check(CLI::IsMember({"exact", "gd"}));
@@ -158,7 +163,7 @@ int main(int argc, char** argv) {
   opt.fit.seed = seed;
   opt.fit.threads = threads;
   opt.fit.method = method == "gd" ? plm::FitMethod::gd : plm::FitMethod::exact;
-  opt.choice.starts = starts;
+  opt.choice.starts = choice_starts;
   opt.choice.seed = seed;
   opt.choice.threads = threads;
   opt.choice.lapse = lapse;

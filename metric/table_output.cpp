@@ -47,14 +47,16 @@ std::string pad(const std::string& s, size_t w) { return s.size() >= w ? s + " "
 
 // The figure columns of one cell, as (header, value) pairs, per method.
 std::vector<std::pair<std::string, std::string>> figures(const FitTable& t, const FitCell& c) {
+  const bool cv = t.cross_validated;
   if (choice(t))
     return {{"NLL", fmt(c.nll, "%.1f")},
             {"AIC", fmt(c.aic, "%.1f")},
             {"acc", fmt(c.accuracy, "%.3f")},
-            {"CV NLL/trial", fmt(c.cv_nll, "%.4f") + " ±" + fmt(c.cv_nll_se, "%.4f")},
-            {"CV acc", fmt(c.cv_accuracy, "%.3f")},
-            {"Δ CV NLL [95%]", fmt(c.delta, "%+.4f") + " " + interval(c.delta_interval, "%+.4f")},
+            {"CV NLL/trial", cv ? fmt(c.cv_nll, "%.4f") + " ±" + fmt(c.cv_nll_se, "%.4f") : "n/a"},
+            {"CV acc", cv ? fmt(c.cv_accuracy, "%.3f") : "n/a"},
+            {cv ? "Δ CV NLL [95%]" : "Δ NLL/trial [95%]", fmt(c.delta, "%+.4f") + " " + interval(c.delta_interval, "%+.4f")},
             {"lapse", fmt(c.lapse, "%.3f") + (c.lapse_at_bound ? " (at bound)" : "")},
+            {"starts at best", fmt(100 * c.starts_at_best, "%.0f%%")},
             {"n / s", param(c)},
             {"r", fmt(c.pearson, "%.3f")},
             {"ρ", fmt(c.spearman, "%.3f")}};
@@ -62,8 +64,8 @@ std::vector<std::pair<std::string, std::string>> figures(const FitTable& t, cons
           {"RMSE", fmt(c.rmse, "%.4f")},
           {"r", fmt(c.pearson, "%.3f")},
           {"ρ", fmt(c.spearman, "%.3f")},
-          {"CV RMSE", fmt(c.cv_rmse, "%.4f")},
-          {"Δ CV RMSE [95%]", fmt(c.delta, "%+.4f") + " " + interval(c.delta_interval, "%+.4f")},
+          {"CV RMSE", cv ? fmt(c.cv_rmse, "%.4f") : "n/a"},
+          {cv ? "Δ CV RMSE [95%]" : "Δ RMSE [95%]", fmt(c.delta, "%+.4f") + " " + interval(c.delta_interval, "%+.4f")},
           {"n / s", param(c)},
           {"c", fmt(c.c, "%.3g")}};
 }
@@ -278,6 +280,7 @@ nlohmann::json table_json(const FitTable& t) {
       jc["cv_accuracy"] = c.cv_accuracy;
       jc["lapse"] = c.lapse;
       jc["lapse_at_bound"] = c.lapse_at_bound;
+      jc["starts_at_best"] = c.starts_at_best;
       nlohmann::json cal = nlohmann::json::array();
       for (const auto& b : c.calibration) cal.push_back({{"predicted", b[0]}, {"observed", b[1]}, {"count", b[2]}});
       jc["calibration"] = cal;

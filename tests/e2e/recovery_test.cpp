@@ -99,7 +99,7 @@ void run_study(const fs::path& dir, const std::string& observer) {
 nlohmann::json fit(const fs::path& dir, const std::string& trials, const std::string& out, bool with_matrix) {
   const RunResult r = run(q(tool("plm-fit")) + (with_matrix ? " --matrix results/matrix.json --model both" : "") +
                               " --trials " + trials + " --cells " + kCell + " --out " + out +
-                              " --starts 100 --bootstrap 20",
+                              " --starts 100 --choice-starts 50 --bootstrap 20",
                           dir);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return read_json(dir / out / "choice-table.json")["cells"][0];

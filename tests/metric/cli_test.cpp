@@ -236,7 +236,7 @@ TEST(PlmFitCli, ChoiceModelFromTrialsWritesBothMethodsSideBySide) {
   write(csv, trials_csv(300));
   const fs::path out = temp("fit-choice");
   const CliRun r = run("--trials " + csv.string() + " --model both --cells angles-manhattan,positions-power --out " +
-                       out.string() + " --starts 10 --samples 16 --bootstrap 5 --no-cv");
+                       out.string() + " --starts 10 --choice-starts 10 --samples 16 --bootstrap 5 --no-cv");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("method: choice"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("method: difference"), std::string::npos) << r.out;

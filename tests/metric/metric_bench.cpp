@@ -5,7 +5,7 @@
 //                    phases (the worst case for the fit's phase pruning)
 //   BM_Samples       the same for 50 walkers at several N (how time grows with samples per cycle)
 //   BM_ChoiceTable21 the choice method's whole table on 29 × 63 simulated trials of default21
-//                    (1000 starts per cell); the arg says whether CV runs
+//                    (args: whether CV runs, starts per cell)
 //   BM_ChoiceBootstrap21  200 participant resamples of one cell (angles-manhattan)
 //   BM_ChoiceStarts  one cell at 10, 100 and 1000 starts: the counter best_nll shows whether
 //                    more starts change the optimum
@@ -165,7 +165,7 @@ const ChoiceStudy& choice_study() {
 void BM_ChoiceTable21(benchmark::State& state) {
   const ChoiceStudy& s = choice_study();
   plm::TableOptions o;
-  o.choice.starts = 1000;
+  o.choice.starts = static_cast<int>(state.range(1));
   o.choice.threads = 2;
   o.cross_validate = state.range(0) != 0;
   o.bootstrap = 0;
@@ -173,15 +173,18 @@ void BM_ChoiceTable21(benchmark::State& state) {
     const auto t = plm::fit_choice_table(s.features, s.trials, plm::mannequin_weight_groups(), o);
     benchmark::DoNotOptimize(t.cells[0].nll);
     report(state, t);
-    state.counters["best_aic"] = t.cells[t.best].aic;
+    double nll = 0, least_share = 1;
+    for (const auto& c : t.cells) nll += c.nll, least_share = std::min(least_share, c.starts_at_best);
+    state.counters["sum_nll"] = nll;  // equal sums at 100 and 1000 starts: more starts change nothing
+    state.counters["least_share_at_best"] = least_share;
   }
 }
 
 void BM_ChoiceBootstrap21(benchmark::State& state) {
   const ChoiceStudy& s = choice_study();
   plm::TableOptions o;
-  o.choice.starts = 1000;
   o.choice.threads = 2;
+  o.choice.starts = 100;
   o.cells = {"angles-manhattan"};
   o.cross_validate = false;
   o.bootstrap = 200;
@@ -209,7 +212,7 @@ void BM_ChoiceStarts(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_ChoiceTable21)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_ChoiceTable21)->Args({0, 100})->Args({0, 1000})->Args({1, 100})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_ChoiceBootstrap21)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_ChoiceStarts)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_Table21)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
