@@ -253,22 +253,26 @@ FitTable fit_table(const std::vector<WalkerFeatures>& features, const std::vecto
   table.best_cv = lowest(cells, &FitCell::cv_rmse);
 
   const auto t1 = Clock::now();
-  // Bootstrap over pairs for the best cell: 95 % percentile intervals of each weight.
+  // Bootstrap over pairs, every cell on the same resamples: 95 % percentile
+  // intervals of each weight (so every table can say which are not identified).
   if (opt.bootstrap > 0 && !cells.empty() && P > 0) {
-    FitCell& c = cells[table.best];
     std::mt19937_64 rng(opt.fit.seed ^ 0x9e3779b97f4a7c15ull);
     std::vector<std::vector<int>> samples(opt.bootstrap);
     for (auto& s : samples)
       for (int k = 0; k < P; ++k) s.push_back(below(rng, P));
-    std::vector<std::vector<double>> ws(opt.bootstrap);
     FitOptions bo = opt.fit;
     bo.starts = 5;
     bo.threads = 1;
-    parallel_for(opt.bootstrap, threads, [&](int b, int) {
-      // Duplicated rows count with their multiplicity in the least-squares fit.
-      ws[b] = fit_weights(cell_table[table.best], target, samples[b], bo, {c.w}).w;
-    });
-    weight_intervals(c, ws);
+    for (size_t ci = 0; ci < cells.size(); ++ci) {
+      if (!opt.bootstrap_all && static_cast<int>(ci) != table.best) continue;
+      FitCell& c = cells[ci];
+      std::vector<std::vector<double>> ws(opt.bootstrap);
+      parallel_for(opt.bootstrap, threads, [&](int b, int) {
+        // Duplicated rows count with their multiplicity in the least-squares fit.
+        ws[b] = fit_weights(cell_table[ci], target, samples[b], bo, {c.w}).w;
+      });
+      weight_intervals(c, ws);
+    }
   }
   // Cells against the best by held-out RMSE, resampling walkers: a resampled
   // set keeps each pair of distinct drawn walkers with its multiplicity.
@@ -526,10 +530,9 @@ FitTable fit_choice_table(const std::vector<WalkerFeatures>& features, const Cho
   table.best_cv = lowest(cells, &FitCell::cv_nll);
 
   const auto t1 = Clock::now();
-  // Bootstrap over participants for the best cell: a resample counts each
-  // drawn participant's trials as often as drawn.
+  // Bootstrap over participants, every cell on the same resamples: a resample
+  // counts each drawn participant's trials as often as drawn.
   if (opt.bootstrap > 0 && !cells.empty() && I > 1) {
-    FitCell& c = cells[table.best];
     std::mt19937_64 rng(opt.choice.seed ^ 0x9e3779b97f4a7c15ull);
     std::vector<std::vector<double>> weights(opt.bootstrap);
     for (auto& wt : weights) {
@@ -537,16 +540,20 @@ FitTable fit_choice_table(const std::vector<WalkerFeatures>& features, const Cho
       for (int k = 0; k < I; ++k) count[below(rng, I)] += 1.0;
       for (int i : data.participant) wt.push_back(count[i]);
     }
-    std::vector<std::vector<double>> ws(opt.bootstrap);
     ChoiceFitOptions bo = opt.choice;
     bo.starts = 3;
     bo.threads = 1;
-    parallel_for(opt.bootstrap, threads, [&](int b, int) {
-      ChoiceProblem pb = problem(cell_table[table.best], c);
-      pb.trial_weight = weights[b];
-      ws[b] = fit_choice(pb, bo, {c.w}).w;
-    });
-    weight_intervals(c, ws);
+    for (size_t ci = 0; ci < cells.size(); ++ci) {
+      if (!opt.bootstrap_all && static_cast<int>(ci) != table.best) continue;
+      FitCell& c = cells[ci];
+      std::vector<std::vector<double>> ws(opt.bootstrap);
+      parallel_for(opt.bootstrap, threads, [&](int b, int) {
+        ChoiceProblem pb = problem(cell_table[ci], c);
+        pb.trial_weight = weights[b];
+        ws[b] = fit_choice(pb, bo, {c.w}).w;
+      });
+      weight_intervals(c, ws);
+    }
   }
   // Cells against the best by held-out NLL per trial, resampling participants
   // (paired: the same resample for every cell).

@@ -65,7 +65,8 @@ struct TableOptions {
   ChoiceFitOptions choice;
   int samples = 100;              // N per cycle
   bool cross_validate = true;
-  int bootstrap = 200;            // resamples for the best cell (0 = none)
+  int bootstrap = 200;            // resamples (0 = none)
+  bool bootstrap_all = true;      // every cell (else the best only)
   std::vector<std::string> cells; // only these cell names (empty = all)
   std::function<void(double)> progress;  // fraction done in [0, 1]
 };

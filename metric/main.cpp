@@ -84,7 +84,11 @@ int main(int argc, char** argv) {
   app.add_option("--samples", samples, "samples per gait cycle N")->check(CLI::Range(4, 1000));
   app.add_option("--bootstrap", bootstrap, "bootstrap resamples for the best cell")->check(CLI::Range(0, 100000));
   app.add_option("--threads", threads, "worker threads (default: the machine's cores)")->check(CLI::Range(1, 256));
-  app.add_flag("--no-cv", no_cv, "skip leave-one-walker-out cross-validation");
+  app.add_flag("--no-cv", no_cv, "skip cross-validation (leave-one-walker-out, or participant-out)");
+  std::string bootstrap_cells = "all";
+  app.add_option("--bootstrap-cells", bootstrap_cells,
+                 "bootstrap every cell (all, the default: every table marks weights not identified) or only the best")
+      ->check(CLI::IsMember({"all", "best"}));
 
   auto* compare = app.add_subcommand("compare", "distance of two walkers under a metric file");
   std::string metric_path, a_id, b_id;
@@ -169,6 +173,7 @@ int main(int argc, char** argv) {
   opt.choice.lapse = lapse;
   opt.samples = samples;
   opt.bootstrap = bootstrap;
+  opt.bootstrap_all = bootstrap_cells == "all";
   opt.cross_validate = !no_cv;
   for (size_t a = 0; a < cells.size();) {
     const size_t b = std::min(cells.find(',', a), cells.size());

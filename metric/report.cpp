@@ -119,7 +119,10 @@ std::string num(double x, const char* f) {
 std::string side_by_side(const FitTable* d, const FitTable* c) {
   const FitTable& any = d ? *d : *c;
   std::ostringstream h;
-  h << "<table><tr><th>cell</th>";
+  h << "<table><tr><th></th>";
+  if (d) h << "<th colspan=\"4\">difference method (fit of D)</th>";
+  if (c) h << "<th colspan=\"9\">choice method (fit of each trial's choice)</th>";
+  h << "</tr><tr><th>cell</th>";
   if (d) h << "<th>difference</th><th>CV RMSE</th><th>Δ CV RMSE [95 %]</th><th>r (D)</th>";
   if (c) h << "<th>NLL</th><th>AIC</th><th>CV NLL / trial</th><th>Δ CV NLL [95 %]</th><th>accuracy</th><th>CV accuracy</th><th>lapse</th><th>r (D)</th><th>ρ (D)</th>";
   h << "</tr>";

@@ -155,6 +155,13 @@ TEST(PlmFitCli, FitsTheTableWritesFilesAndCompares) {
   EXPECT_TRUE(r.err.empty()) << "no progress bar when stderr is not a terminal: " << r.err;
   for (const char* f : {"table.md", "table.csv", "table.json", "report.html", "metrics/all-power.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
+  {
+    // Every cell is bootstrapped, so every table can mark weights not identified.
+    std::ifstream in(out / "table.json");
+    const nlohmann::json j = nlohmann::json::parse(in);
+    ASSERT_EQ(j["cells"].size(), 20u);
+    for (const auto& c : j["cells"]) EXPECT_TRUE(c.contains("weight_intervals_95")) << c["cell"];
+  }
   auto m = plm::Metric::load((out / "metrics/positions-manhattan.json").string());
   ASSERT_TRUE(m.ok()) << m.error().to_string();
   EXPECT_EQ(m->samples(), 16);

@@ -159,6 +159,7 @@ TEST(Table, EveryCellOnASmallSetWithCrossValidationAndBootstrap) {
   o.samples = kSamples;
   o.fit.starts = 20;
   o.bootstrap = 20;
+  o.bootstrap_all = false;  // every cell's intervals: PlmFitCli.FitsTheTableWritesFilesAndCompares
   const auto t = plm::fit_table(p.features, p.pairs, p.target, plm::mannequin_weight_groups(), o);
   ASSERT_EQ(t.cells.size(), 20u);
   for (const auto& c : t.cells) {
