@@ -2,6 +2,7 @@
 // simulated observer), resumes, replays, previews stimuli. Logic in
 // experiment/experiment_app.cpp; this file parses arguments.
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <charconv>
 #include <iostream>
 
@@ -47,7 +48,7 @@ plm::experiment::WindowHooks window_hooks() {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   plm::experiment::ExperimentOptions o;
   CLI::App app{"plm-experiment: run a forced-choice walking-perception session (docs/plm-experiment.md)"};
   app.set_version_flag("--version", plm::kVersion);
@@ -92,4 +93,17 @@ int main(int argc, char** argv) {
     o.seed = seed;
   }
   return plm::experiment::run_experiment(o, window_hooks(), std::cout, std::cerr);
+}
+
+// Last resort: an exception that escaped the validation at the boundaries is a
+// bug, but the user still gets one line and exit 1, never an abort.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: internal error: %s\n", "plm-experiment", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "%s: internal error\n", "plm-experiment");
+  }
+  return 1;
 }

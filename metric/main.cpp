@@ -53,7 +53,7 @@ const plm::Walker* resolve_walker(const plm::StimulusSet& set, const std::string
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   CLI::App app{"plm-fit: fit the perceptual motion metric to a difference matrix (the paper's table)"};
   app.set_version_flag("--version", std::string("plm-fit ") + plm::kVersion);
   std::string stimuli = "default21", matrix, trials, out, method = "exact", model, cells;
@@ -238,4 +238,17 @@ int main(int argc, char** argv) {
   if (!s) return fail(s.error());
   std::printf("wrote %s/report.html, table files and metrics/ (%s)\n", out.c_str(), model.c_str());
   return 0;
+}
+
+// Last resort: an exception that escaped the validation at the boundaries is a
+// bug, but the user still gets one line and exit 1, never an abort.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: internal error: %s\n", "plm-fit", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "%s: internal error\n", "plm-fit");
+  }
+  return 1;
 }

@@ -60,6 +60,15 @@ struct Reader {
 
 bool finite_number(const json& v) { return v.is_number() && std::isfinite(v.get<double>()); }
 
+// An optional string key: absent leaves `out` as it is; any other type is an
+// error (json::value would throw a type_error that nothing upstream expects).
+bool optional_string(const json& obj, const char* key, std::string& out) {
+  if (!obj.contains(key)) return true;
+  if (!obj[key].is_string()) return false;
+  out = obj[key].get<std::string>();
+  return true;
+}
+
 Result<Vec3> read_vec3(const Reader& r, const json& v, const std::string& key) {
   if (!v.is_array() || v.size() != 3 || !finite_number(v[0]) || !finite_number(v[1]) || !finite_number(v[2]))
     return r.fail(key, "expected an array of 3 finite numbers");
@@ -116,7 +125,7 @@ Result<Walker> read_walker(const Reader& r, const json& w, const Skeleton& skel,
   if (!w.contains("id") || !w["id"].is_string() || w["id"].get<std::string>().empty())
     return r.fail(key + ".id", "expected a non-empty string");
   out.id = w["id"].get<std::string>();
-  out.label = w.value("label", "");
+  if (!optional_string(w, "label", out.label)) return r.fail(key + ".label", "expected a string");
   out.source = w.value("source", json::object());
   if (w.contains("style")) {
     if (!w["style"].is_array()) return r.fail(key + ".style", "expected an array of numbers");
@@ -228,12 +237,13 @@ Result<StimulusSet> load_stimulus_set(const std::string& path) {
   } catch (const json::parse_error& e) {
     return InputError{path, "byte " + std::to_string(e.byte), "not a JSON stimulus set"};
   }
-  if (!j.is_object() || j.value("format", "") != "plm-stimulus-set")
+  std::string format;
+  if (!j.is_object() || !optional_string(j, "format", format) || format != "plm-stimulus-set")
     return r.fail("format", "not a plm stimulus set (expected \"plm-stimulus-set\")");
   if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != 1)
     return r.fail("version", "unsupported stimulus set version (this build reads version 1)");
   StimulusSet set;
-  set.name = j.value("name", "");
+  if (!optional_string(j, "name", set.name)) return r.fail("name", "expected a string");
   if (j.contains("style_names") && j["style_names"].is_array())
     for (const auto& n : j["style_names"]) set.style_names.push_back(n.is_string() ? n.get<std::string>() : "");
   if (!j.contains("skeleton")) return r.fail("skeleton", "missing");

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <unistd.h>
 
 #include "metric/metric.h"
+#include "stimuli/stimulus_set.h"
 
 namespace {
 
@@ -285,6 +287,37 @@ TEST(PlmFitCli, ChoiceModelBadArguments) {
   r = run("--trials " + temp("missing.csv").string() + " --out " + temp("x").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("missing.csv"), std::string::npos) << r.err;
+}
+
+}  // namespace
+
+namespace {
+
+// A stimulus set whose label or name has the wrong JSON type used to abort with
+// an uncaught nlohmann type_error (exit 134); it is bad input like any other.
+TEST(PlmFitCli, StimulusSetWithWrongTypesIsRefusedWithOneLine) {
+  auto set = plm::open_stimulus_set("default21");
+  ASSERT_TRUE(set.ok());
+  const fs::path good = temp("set.json");
+  ASSERT_TRUE(plm::save_stimulus_set(*set, good.string()).ok());
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(good));
+  struct Case { const char* what; std::function<void(nlohmann::json&)> edit; const char* key; };
+  const std::vector<Case> cases = {
+      {"label", [](nlohmann::json& x) { x["walkers"][0]["label"] = 7; }, "walkers[0].label"},
+      {"name", [](nlohmann::json& x) { x["name"] = 3.5; }, "key name"},
+      {"format", [](nlohmann::json& x) { x["format"] = 1; }, "key format"},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json bad = j;
+    c.edit(bad);
+    const fs::path p = temp(std::string("bad-") + c.what + ".json");
+    write(p, bad.dump());
+    const CliRun r = run("compare --stimuli " + p.string() + " --metric " + p.string() + " M1 M2");
+    EXPECT_EQ(r.code, 2) << c.what << ": " << r.err;
+    EXPECT_NE(r.err.find(p.string()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.key), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
 }
 
 }  // namespace
