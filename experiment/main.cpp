@@ -49,6 +49,9 @@ plm::experiment::WindowHooks window_hooks() {
 }  // namespace
 
 static int run(int argc, char** argv) {
+  // First of all: a SIGTERM that arrives while the set loads must still end
+  // the session as aborted, not kill the process with no database.
+  plm::experiment::install_signal_handlers();
   plm::experiment::ExperimentOptions o;
   CLI::App app{"plm-experiment: run a forced-choice walking-perception session (docs/plm-experiment.md)"};
   app.set_version_flag("--version", plm::kVersion);

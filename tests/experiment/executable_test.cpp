@@ -261,7 +261,12 @@ TEST(PlmExperiment, SigtermAbortsWithEverythingSavedAndResumeCompletes) {
   pid_t pid = spawn({"--participant", "S", "--db", t.file("s.sqlite"), "--headless", "--simulate", obs, "--realtime",
                      "--time-scale", "20"},
                     t.file("s.out"), t.file("s.err"));
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  // Signal mid-session: wait for the database (a busy machine under the
+  // sanitizers may take seconds to get there), then let a few trials run.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(t.file("s.sqlite")) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
   kill(pid, SIGTERM);
   EXPECT_EQ(wait_exit(pid), 3) << slurp(t.file("s.err"));
   {
