@@ -23,6 +23,8 @@ const std::vector<Component> kAll = {Component::angles, Component::positions, Co
 constexpr double kLogNLow = -4.605170185988091, kLogNHigh = 1.3862943611198906;  // ln 0.01, ln 4
 constexpr double kLogSLow = -3.0, kLogSHigh = 1.0;                                // log10 s
 constexpr int kGridPoints = 7, kGoldenIterations = 12;
+// Candidate phases per pair during the outer searches (the final fit uses all).
+constexpr int kOuterCandidates = 8;
 
 // Golden-section search of f over [lo, hi] after a coarse grid (the objective
 // in n or s can have more than one dip); returns the best argument found.
@@ -240,13 +242,13 @@ void CellTables::search_shape(FitCell& c, const std::vector<FitCell>& cells,
                               const std::function<double(const PhaseGroupTable&)> & objective) {
   if (c.shaping == Shaping::power) {
     // One n for all components of the cell, searched in log n.
-    const auto cand = outer_candidates(c, cells, 12);
+    const auto cand = outer_candidates(c, cells, kOuterCandidates);
     const double ln = grid_then_golden([&](double x) { return objective(table(c, std::exp(x), c.scales, cand)); },
                                        kLogNLow, kLogNHigh, kGridPoints, kGoldenIterations);
     c.n = std::exp(ln);
     c.n_at_bound = at_bound(ln, kLogNLow, kLogNHigh);
   } else if (c.fit_scale && c.components.size() == 1) {
-    const auto cand = outer_candidates(c, cells, 12);
+    const auto cand = outer_candidates(c, cells, kOuterCandidates);
     const double ls = grid_then_golden(
         [&](double x) { return objective(table(c, 1.0, {std::pow(10.0, x)}, cand)); }, kLogSLow, kLogSHigh,
         kGridPoints, kGoldenIterations);
