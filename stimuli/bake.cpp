@@ -38,9 +38,9 @@ Result<ManifestEntry> read_entry(const ManifestReader& r, const json& w, const f
                                  const std::string& key) {
   if (!w.is_object()) return r.fail(key, "expected an object");
   static const std::set<std::string> known = {"id", "label", "file", "units", "up",
-                                              "first_frame", "last_frame", "joint_map"};
+                                              "first_frame", "last_frame", "joint_map", "period_range"};
   for (const auto& item : w.items())
-    if (!known.count(item.key())) return r.fail(key + "." + item.key(), "unknown key (expected one of id, label, file, units, up, first_frame, last_frame, joint_map)");
+    if (!known.count(item.key())) return r.fail(key + "." + item.key(), "unknown key (expected one of id, label, file, units, up, first_frame, last_frame, joint_map, period_range)");
   ManifestEntry e;
   for (const char* k : {"id", "file"}) {
     if (!w.contains(k)) return r.fail(key + "." + k, "missing");
@@ -81,6 +81,15 @@ Result<ManifestEntry> read_entry(const ManifestReader& r, const json& w, const f
       return r.fail(key + ".joint_map", "expected a non-empty string (path of a JSON joint map)");
     e.joint_map = w["joint_map"].get<std::string>();
     e.joint_map_path = resolve(root, e.joint_map);
+  }
+  if (w.contains("period_range")) {
+    const json& p = w["period_range"];
+    // Human gait cycles run from about 0.4 s (running) to a few seconds (a shuffle).
+    if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number() ||
+        !(p[0].get<double>() >= 0.2 && p[0].get<double>() < p[1].get<double>() && p[1].get<double>() <= 10.0))
+      return r.fail(key + ".period_range", "expected [lo, hi] seconds with 0.2 <= lo < hi <= 10");
+    e.period_min_s = p[0].get<double>();
+    e.period_max_s = p[1].get<double>();
   }
   return e;
 }
@@ -151,8 +160,14 @@ Result<Walker> bake_walker(const ManifestEntry& entry) {
   std::string convention;
   auto clip = import_walk_on_mannequin(entry.path, entry.options, entry.joint_map_path, &convention);
   if (!clip) return clip.error();
-  auto loop = make_gait_loop(*clip);
+  GaitLoopOptions gait;
+  gait.min_period_s = entry.period_min_s;
+  gait.max_period_s = entry.period_max_s;
+  gait.frame_number_base = entry.options.first_frame;
+  auto loop = make_gait_loop(*clip, gait);
   if (!loop) return with_file(loop.error(), entry.path);
+  // Recorded frames are the file's own numbers, like first_frame and last_frame.
+  const int base = entry.options.first_frame;
   Walker w;
   w.id = entry.id;
   w.label = entry.label;
@@ -164,8 +179,9 @@ Result<Walker> bake_walker(const ManifestEntry& entry) {
                   {"first_frame", entry.options.first_frame},
                   {"last_frame", entry.options.last_frame},
                   {"joint_map", entry.joint_map.empty() ? json(convention) : json(entry.joint_map)},
-                  {"loop_start_frame", loop->start_frame},
-                  {"steady_stretch", {loop->stretch_first, loop->stretch_last}}};
+                  {"period_range", {entry.period_min_s, entry.period_max_s}},
+                  {"loop_start_frame", loop->start_frame + base},
+                  {"steady_stretch", {loop->stretch_first + base, loop->stretch_last + base}}};
   w.source = {{"file", entry.file}, {"options", options}};
   return w;
 }
@@ -179,22 +195,46 @@ Result<Walker> bake_bvh_file(const std::string& bvh_path) {
   return bake_walker(entry);
 }
 
+namespace {
+
+// One entry of a manifest; a missing file is the manifest's fault, so the error names the entry.
+Result<Walker> bake_entry(const Manifest& manifest, size_t i) {
+  const ManifestEntry& e = manifest.walkers[i];
+  const std::string key = "key walkers[" + std::to_string(i) + "]";
+  if (!fs::is_regular_file(e.path)) return InputError{manifest.path, key + ".file", "no such BVH file '" + e.path + "'"};
+  if (!e.joint_map_path.empty() && !fs::is_regular_file(e.joint_map_path))
+    return InputError{manifest.path, key + ".joint_map", "no such joint map file '" + e.joint_map_path + "'"};
+  return bake_walker(e);
+}
+
+}  // namespace
+
 Result<StimulusSet> bake_manifest(const Manifest& manifest) {
   StimulusSet set;
   set.name = manifest.name;
   for (size_t i = 0; i < manifest.walkers.size(); ++i) {
-    const ManifestEntry& e = manifest.walkers[i];
-    // A missing file is the manifest's fault: name the entry that points at it.
-    const std::string key = "key walkers[" + std::to_string(i) + "]";
-    if (!fs::is_regular_file(e.path)) return InputError{manifest.path, key + ".file", "no such BVH file '" + e.path + "'"};
-    if (!e.joint_map_path.empty() && !fs::is_regular_file(e.joint_map_path))
-      return InputError{manifest.path, key + ".joint_map", "no such joint map file '" + e.joint_map_path + "'"};
-    auto w = bake_walker(e);
+    auto w = bake_entry(manifest, i);
     if (!w) return w.error();
     set.walkers.push_back(std::move(*w));
   }
   set.hash = compute_stimulus_set_hash(set);
   return set;
+}
+
+BakeReport bake_manifest_report(const Manifest& manifest) {
+  BakeReport report;
+  report.set.name = manifest.name;
+  for (size_t i = 0; i < manifest.walkers.size(); ++i) {
+    auto w = bake_entry(manifest, i);
+    if (w) {
+      report.set.walkers.push_back(std::move(*w));
+    } else {
+      report.refused.push_back(w.error());
+      report.refused_ids.push_back(manifest.walkers[i].id);
+    }
+  }
+  report.set.hash = compute_stimulus_set_hash(report.set);
+  return report;
 }
 
 }  // namespace plm

@@ -7,7 +7,8 @@
 //   {"name": "my-set", "mocap_root": "optional/base/dir",
 //    "walkers": [{"id": "C07a", "label": "unknown", "file": "cmu-mb/07_01.bvh",
 //                 "units": "auto|cm|m|in|cmu", "up": "y|z",
-//                 "first_frame": 1, "last_frame": -1, "joint_map": "map.json"}]}
+//                 "first_frame": 1, "last_frame": -1, "joint_map": "map.json",
+//                 "period_range": [0.6, 3.0]}]}
 // Relative paths are relative to the manifest's folder; "file" and
 // "joint_map" are relative to mocap_root when it is given.
 #include <string>
@@ -15,6 +16,7 @@
 
 #include "stimuli/bvh_import.h"
 #include "stimuli/clip.h"
+#include "stimuli/gait_loop.h"
 #include "stimuli/result.h"
 #include "stimuli/stimulus_set.h"
 
@@ -28,6 +30,8 @@ struct ManifestEntry {
   std::string joint_map;      // as written, "" = detect the convention from the joint names
   std::string joint_map_path; // resolved, "" when not given
   BvhImportOptions options;   // units, up axis, frame range
+  double period_min_s = GaitLoopOptions{}.min_period_s;  // gait-cycle search range ("period_range")
+  double period_max_s = GaitLoopOptions{}.max_period_s;
 };
 
 struct Manifest {
@@ -55,7 +59,16 @@ Result<Walker> bake_walker(const ManifestEntry& entry);
 // detected, Y up, joint map detected); the walker's id is the file's stem.
 Result<Walker> bake_bvh_file(const std::string& bvh_path);
 
-// Every entry of the manifest, in order; stops at the first failure.
+// Every entry of the manifest, in order; fails with the first refused walker's error.
 Result<StimulusSet> bake_manifest(const Manifest& manifest);
+
+// Every entry tried, so one run reports every refused walker: `set` holds those that
+// baked (hash over them), `refused` one error per refused walker, in manifest order.
+struct BakeReport {
+  StimulusSet set;
+  std::vector<InputError> refused;
+  std::vector<std::string> refused_ids;
+};
+BakeReport bake_manifest_report(const Manifest& manifest);
 
 }  // namespace plm

@@ -1,6 +1,7 @@
 #include "stimuli/bvh_import.h"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -94,10 +95,47 @@ class Cursor {
   int line_ = 1;
 };
 
+// Length of the well-formed UTF-8 sequence at p (0 if none), so messages keep
+// names in any script but never echo stray bytes.
+size_t utf8_length(std::string_view w, size_t p) {
+  const auto b = static_cast<unsigned char>(w[p]);
+  const size_t n = b >= 0xC2 && b <= 0xDF ? 2 : b >= 0xE0 && b <= 0xEF ? 3 : b >= 0xF0 && b <= 0xF4 ? 4 : 0;
+  if (n == 0 || p + n > w.size()) return 0;
+  for (size_t k = 1; k < n; ++k)
+    if ((static_cast<unsigned char>(w[p + k]) & 0xC0) != 0x80) return 0;
+  return n;
+}
+
+}  // namespace
+
+std::string printable(std::string_view w) {
+  static const char* hex = "0123456789abcdef";
+  std::string s;
+  for (size_t p = 0; p < w.size();) {
+    const auto b = static_cast<unsigned char>(w[p]);
+    if (b >= 0x20 && b < 0x7F) { s += w[p++]; continue; }
+    if (const size_t n = b >= 0x80 ? utf8_length(w, p) : 0) { s.append(w.substr(p, n)); p += n; continue; }
+    s += "\\x";
+    s += hex[b >> 4];
+    s += hex[b & 15];
+    ++p;
+  }
+  return s;
+}
+
+namespace {
+
 std::string quoted(std::string_view w) {
   if (w.empty()) return "end of file";
-  std::string s(w.substr(0, 40));
-  return "'" + s + (w.size() > 40 ? "...'" : "'");
+  return "'" + printable(w.substr(0, 40)) + (w.size() > 40 ? "...'" : "'");
+}
+
+// Numbers in messages: short, and as large as they are (1e+300 stays 1e+300).
+std::string number(double v) {
+  std::ostringstream s;
+  s.precision(4);
+  s << v;
+  return s.str();
 }
 
 // Builds the parent-relative rotation of one joint from its listed rotation
@@ -148,6 +186,45 @@ double skeleton_span(const Skeleton& s) {
   return best;
 }
 
+// Finite but absurd numbers (a root 1e300 units away, an OFFSET of -6.5e300)
+// would flow into the loop as garbage; refuse them once the unit is known.
+constexpr double kMaxMetres = 1000.0;
+constexpr double kMaxDegrees = 1e5;  // unwrapped yaw of a long turning take stays far below
+
+std::optional<InputError> check_magnitudes(const Skeleton& skel, const std::vector<JointChannels>& jchan,
+                                           const std::array<std::vector<int>, 2>& offset_lines,
+                                           const std::vector<double>& values,
+                                           const std::vector<int>& frame_line, double scale) {
+  static const char* names[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
+  const int n = skel.joint_count();
+  auto joint = [&](int j) { return "joint " + quoted(skel.names[j]) + ": "; };
+  for (int j = 0; j < n; ++j)
+    for (int e = 0; e < 2; ++e)
+      for (int k = 0; k < 3; ++k) {
+        const Vec3& o = e == 0 ? skel.offsets[j] : skel.end_offsets[j];
+        if (!(std::abs(o[k] * scale) <= kMaxMetres))
+          return InputError{"", "line " + std::to_string(offset_lines[e][j]),
+                            joint(j) + (e == 0 ? "OFFSET" : "End Site OFFSET") + " value " + number(o[k]) + " is " + number(o[k] * scale) +
+                                " m, beyond 1 km"};
+      }
+  const size_t value_count = frame_line.empty() ? 0 : values.size() / frame_line.size();
+  for (size_t f = 0; f < frame_line.size(); ++f) {
+    const double* row = values.data() + f * value_count;
+    for (int j = 0; j < n; ++j)
+      for (size_t c = 0; c < jchan[j].channels.size(); ++c) {
+        const Channel ch = jchan[j].channels[c];
+        const double v = row[jchan[j].first_value + static_cast<int>(c)];
+        const bool rot = ch >= x_rot;
+        if (rot ? std::abs(v) <= kMaxDegrees : std::abs(v * scale) <= kMaxMetres) continue;
+        const std::string what = rot ? number(v) + " degrees, beyond " + number(kMaxDegrees)
+                                     : number(v) + " is " + number(v * scale) + " m, beyond 1 km";
+        return InputError{"", "line " + std::to_string(frame_line[f]),
+                          "frame " + std::to_string(f) + ": " + joint(j) + names[ch] + " " + what};
+      }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 double metres_per_unit(LengthUnit unit) {
@@ -182,6 +259,8 @@ std::optional<LengthUnit> parse_length_unit(std::string_view t) {
 }
 
 Result<BvhClip> parse_bvh(std::string_view text, const std::string& name, const BvhImportOptions& options) {
+  // Editors on Windows save UTF-8 with a byte-order mark; it is not content.
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
   Cursor cur(text);
   auto fail = [&](const std::string& message, int line = -1) -> InputError {
     return InputError{name, "line " + std::to_string(line < 0 ? cur.line() : line), message};
@@ -201,12 +280,20 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name, const 
   bool expect_joint_name = true;  // just read ROOT/JOINT
   // Deep nesting is never a real skeleton; a bound keeps hostile input cheap.
   constexpr int kMaxJoints = 10000;
+  // No rig names a joint with more than a few dozen bytes; the cap keeps name
+  // lookups and messages cheap on hostile input.
+  constexpr size_t kMaxNameBytes = 256;
+  std::vector<int> offset_line, end_line;  // per joint, for value errors found after unit scaling
 
   while (true) {
     if (expect_joint_name) {
       const int line = cur.line();
       std::string_view jn = cur.rest_of_line();
       if (jn.empty() || jn == "{") return fail("joint without a name", line);
+      if (jn.size() > kMaxNameBytes)
+        return fail("joint name " + quoted(jn) + " is " + std::to_string(jn.size()) + " bytes, longer than " +
+                        std::to_string(kMaxNameBytes),
+                    line);
       if (jn.find_first_of("{}") != std::string_view::npos)
         return fail("joint name " + quoted(jn) + " contains a brace", line);
       if (skel.find(std::string(jn))) return fail("duplicate joint name " + quoted(jn), line);
@@ -215,6 +302,8 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name, const 
       skel.parents.push_back(stack.empty() ? -1 : stack.back());
       skel.offsets.push_back(Vec3::Zero());
       skel.end_offsets.push_back(Vec3::Zero());
+      offset_line.push_back(line);
+      end_line.push_back(line);
       jchan.emplace_back();
       w = cur.word();
       if (w != "{") return fail("expected '{' after joint " + quoted(jn) + ", found " + quoted(w));
@@ -240,8 +329,10 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name, const 
       if (in_end_site) {
         // The End Site belongs to the joint below it on the stack.
         skel.end_offsets[stack[stack.size() - 2]] = o;
+        end_line[stack[stack.size() - 2]] = line;
       } else {
         skel.offsets[stack.back()] = o;
+        offset_line[stack.back()] = line;
       }
     } else if (w == "CHANNELS") {
       if (stack.empty() || in_end_site) return fail("CHANNELS outside a joint", line);
@@ -275,7 +366,7 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name, const 
     } else if (w == "End") {
       if (stack.empty() || in_end_site) return fail("End Site outside a joint", line);
       std::string_view s = cur.word();
-      if (s != "Site") return fail("expected 'End Site', found 'End " + std::string(s.substr(0, 40)) + "'", line);
+      if (s != "Site") return fail("expected 'End Site', found 'End " + printable(s.substr(0, 40)) + "'", line);
       std::string_view b = cur.word();
       if (b != "{") return fail("expected '{' after End Site, found " + quoted(b));
       stack.push_back(-2);
@@ -323,7 +414,7 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name, const 
   w = cur.word();
   if (w != "Frame") return fail("expected 'Frame Time:', found " + quoted(w));
   w = cur.word();
-  if (w != "Time:") return fail("expected 'Frame Time:', found 'Frame " + std::string(w.substr(0, 40)) + "'");
+  if (w != "Time:") return fail("expected 'Frame Time:', found 'Frame " + printable(w.substr(0, 40)) + "'");
   const int time_line = cur.line();
   double frame_time = 0.0;
   {
@@ -332,6 +423,13 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name, const 
     if (r == 1) return fail("Frame Time has no value", time_line);
     if (r != 0) return fail("Frame Time " + quoted(bad) + " is not a number", time_line);
     if (!(frame_time > 0.0)) return fail("Frame Time must be positive", time_line);
+    // Capture runs at tens to hundreds of Hz; outside 1 to 10000 Hz the value
+    // is a typo or corruption, and later stages size buffers by the rate.
+    const double rate = 1.0 / frame_time;
+    if (!(rate >= 1.0 && rate <= 10000.0))
+      return fail("Frame Time " + quoted(bad) + " s is " + number(rate) +
+                      " frames per second, outside 1 to 10000",
+                  time_line);
     if (!cur.skip_blank_to_eol()) return fail("unexpected text after Frame Time", time_line);
   }
   // Each value takes at least two bytes ("0 "), so a file cannot hold more
@@ -343,6 +441,7 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name, const 
 
   // ---- frame lines ----
   std::vector<double> values(static_cast<size_t>(frames) * value_count);
+  std::vector<int> frame_line(static_cast<size_t>(frames));
   for (int f = 0; f < frames; ++f) {
     // Skip blank lines between frames.
     cur.skip_blank_to_eol();
@@ -354,6 +453,7 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name, const 
       return fail("truncated MOTION: Frames: " + std::to_string(frames) + " but only " + std::to_string(f) +
                   " frame lines");
     const int line = cur.line();
+    frame_line[f] = line;
     double* row = values.data() + static_cast<size_t>(f) * value_count;
     for (int k = 0; k < value_count; ++k) {
       std::string_view bad;
@@ -399,6 +499,10 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name, const 
   const double scale = metres_per_unit(unit);
   out.detected_scale = scale;
   out.unit_used = unit;
+  if (auto bad = check_magnitudes(skel, jchan, {offset_line, end_line}, values, frame_line, scale)) {
+    bad->file = name;
+    return *bad;
+  }
 
   // Z up to Y up: a -90 degree turn about X maps (x, y, z) to (x, z, -y).
   const bool z_up = options.up == UpAxis::z;

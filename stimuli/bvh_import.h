@@ -39,6 +39,10 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name,
 // Reads the file at `path` and parses it; errors name `path`.
 Result<BvhClip> import_bvh(const std::string& path, const BvhImportOptions& options = {});
 
+// `text` with control bytes, DEL and invalid UTF-8 shown as \xNN, so a
+// message quoting file content stays one readable line.
+std::string printable(std::string_view text);
+
 // Metres per file unit for a fixed unit (automatic -> 1).
 double metres_per_unit(LengthUnit unit);
 // "automatic", "metres", "centimetres", "inches", "cmu".

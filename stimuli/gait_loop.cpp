@@ -182,6 +182,30 @@ std::optional<PeriodEstimate> estimate_period(const LagTable& t, int first, int 
   return e;
 }
 
+// The lowest point of the lag profile in the search range: lag (frames) and mean distance.
+std::pair<int, double> lowest_lag(const LagTable& t, int first, int last, int lo, int hi) {
+  hi = std::min({hi, t.max_lag, last - first - 1});
+  std::pair<int, double> best{-1, kNaN};
+  for (int L = std::max(lo, 1); L <= hi; ++L) {
+    const double c = mean_over(t, first, last - L, L);
+    if (std::isfinite(c) && (best.first < 0 || c < best.second)) best = {L, c};
+  }
+  return best;
+}
+
+// What a refusal found, so a user can tell a too-narrow range from motion that does not
+// repeat: the profile's lowest point, and a hint when it still falls at the range's end.
+// With only_at_end, nothing unless the profile is lowest at the range's end.
+std::string describe_profile(const LagTable& t, int first, int last, int lo, int hi, double fps,
+                             bool only_at_end = false) {
+  const auto [lag, depth] = lowest_lag(t, first, last, lo, hi);
+  if (only_at_end && lag != hi) return "";
+  if (lag < 0) return "no lag in the range fits in the clip";
+  std::string s = "the lag profile is lowest at " + fmt(lag / fps) + " s, " + fmt(depth, 3) + " m";
+  if (lag == hi) s += ", still falling at the end of the range: the cycle may be longer (widen period_range)";
+  return s;
+}
+
 }  // namespace
 
 Clip to_walk_in_place(const Clip& loop) {
@@ -244,10 +268,16 @@ double seam_error(const Clip& loop) {
   return jump / median;
 }
 
+static std::string edge_hint(const std::string& s) { return s.empty() ? s : "; " + s; }
+
 Result<GaitLoop> make_gait_loop(const Clip& clip, const GaitLoopOptions& options) {
   const int N = clip.frame_count();
   const double fps = clip.frame_rate;
   auto refuse = [](const std::string& where, const std::string& msg) { return InputError{"", where, msg}; };
+  auto frames_label = [&](int a, int b) {
+    const int base = options.frame_number_base;
+    return "frames " + std::to_string(a < 0 ? a : a + base) + ".." + std::to_string(b < 0 ? b : b + base);
+  };
   if (!(fps > 0)) return refuse("", "frame rate must be positive");
   if (clip.skeleton.joint_count() == 0) return refuse("", "clip has no joints");
   if (N < 4) return refuse("", "clip has " + std::to_string(N) + " frames, too few for a gait cycle");
@@ -261,15 +291,16 @@ Result<GaitLoop> make_gait_loop(const Clip& clip, const GaitLoopOptions& options
   const int r0 = std::max(0, options.first_frame);
   const int r1 = options.last_frame >= 0 ? options.last_frame : N - 1;
   if (r0 >= N || r1 >= N || r1 <= r0)
-    return refuse("frames " + std::to_string(options.first_frame) + ".." + std::to_string(options.last_frame),
+    return refuse(frames_label(options.first_frame, options.last_frame),
                   "frame range is outside the clip's " + std::to_string(N) + " frames");
 
-  const int lo = static_cast<int>(std::ceil(options.min_period_s * fps));
-  const int hi = static_cast<int>(std::floor(options.max_period_s * fps));
+  // Lags in frames, bounded by the clip: an absurd frame rate must not size the tables.
+  const int lo = static_cast<int>(std::min<double>(std::ceil(options.min_period_s * fps), N + 1.0));
+  const int hi = static_cast<int>(std::min<double>(std::floor(options.max_period_s * fps), N));
   const Eigen::MatrixXd X = pose_features(clip);
   const LagTable table = lag_table(X, r0, r1, std::min(hi + 2, r1 - r0));
 
-  const std::string span = "frames " + std::to_string(r0) + ".." + std::to_string(r1);
+  const std::string span = frames_label(r0, r1);
   auto coarse = estimate_period(table, r0, r1, lo, hi);
   if (!by_hand && (!coarse || coarse->contrast > 0.5)) {
     // Mostly not walking (long stands, a kick, a crouch): look for the cleanest valley in
@@ -289,7 +320,8 @@ Result<GaitLoop> make_gait_loop(const Clip& clip, const GaitLoopOptions& options
   }
   if (!coarse)
     return refuse(span, "no gait cycle between " + fmt(options.min_period_s) + " and " +
-                            fmt(options.max_period_s) + " s: the clip is shorter than one cycle or does not repeat");
+                            fmt(options.max_period_s) + " s: the clip is shorter than one cycle or does not repeat (" +
+                            describe_profile(table, r0, r1, lo, hi, fps) + ")");
   const int P0 = static_cast<int>(std::lround(coarse->frames));
   const int H0 = std::max(1, static_cast<int>(std::lround(coarse->frames / 2)));
   const int tol = std::max(1, static_cast<int>(std::lround(0.03 * P0)));
@@ -331,8 +363,9 @@ Result<GaitLoop> make_gait_loop(const Clip& clip, const GaitLoopOptions& options
       i = b + 1;
     }
     if (best_a < 0)
-      return refuse(span, "no steady walking: the pose never repeats one gait cycle (" + fmt(P0 / fps) +
-                              " s) later while moving and heading straight");
+      return refuse(span, "no steady walking: the pose never repeats one gait cycle (the valley at " +
+                              fmt(P0 / fps) + " s, " + fmt(coarse->depth, 3) +
+                              " m) later while moving and heading straight");
     first = best_a;
     last = std::min(r1, best_b + P0 + tol);
   }
@@ -342,10 +375,13 @@ Result<GaitLoop> make_gait_loop(const Clip& clip, const GaitLoopOptions& options
   const PeriodEstimate est = fine ? *fine : *coarse;
   const double P = est.frames;
   if (est.contrast > 0.6)
-    return refuse(span, "no clear gait cycle: the best valley of the motion map at " + fmt(P / fps) +
-                            " s is " + fmt(100 * est.contrast, 0) + "% of the half-cycle distance");
+    return refuse(span, "no clear gait cycle between " + fmt(options.min_period_s) + " and " +
+                            fmt(options.max_period_s) + " s: the best valley of the motion map, at " + fmt(P / fps) +
+                            " s, is " + fmt(est.depth, 3) + " m deep, " + fmt(100 * est.contrast, 0) +
+                            "% of the half-cycle distance (" + fmt(est.half, 3) + " m)" +
+                            edge_hint(describe_profile(table, r0, r1, lo, hi, fps, true)));
   const double B = options.blend_fraction * P;
-  const std::string stretch = "frames " + std::to_string(first) + ".." + std::to_string(last);
+  const std::string stretch = frames_label(first, last);
   if (last - first < P + B)
     return refuse(stretch, "steady walking holds " + fmt((last - first) / P) + " gait cycles of " + fmt(P / fps) +
                                " s; a loop needs one cycle plus the blend window (" + fmt(1 + options.blend_fraction) +

@@ -9,7 +9,11 @@ namespace plm {
 struct GaitLoopOptions {
   int first_frame = -1, last_frame = -1;  // hand-given steady stretch (manifest option); -1 = detect automatically
   double blend_fraction = 0.25;           // blend window as a fraction of the period
-  double min_period_s = 0.6, max_period_s = 2.0;  // gait-cycle search range
+  // Messages number frames as the source file does: clip frame i is file frame i + frame_number_base
+  // (a BVH imported from first_frame = 1 has base 1). Results stay in clip frames.
+  int frame_number_base = 0;
+  // Gait-cycle search range: brisk (0.6 s) to very slow (3.0 s) human walking.
+  double min_period_s = 0.6, max_period_s = 3.0;
 };
 
 struct GaitLoop {

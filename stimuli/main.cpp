@@ -26,6 +26,17 @@ int save(const plm::StimulusSet& set, const std::string& out) {
   return 0;
 }
 
+// Every refused walker gets its line. Without --keep-going any refusal means exit 2 and no
+// file; with it the rest are written and the refused ones listed as skipped.
+int bake_all(const plm::Manifest& m, bool keep_going, const std::string& out) {
+  const plm::BakeReport r = plm::bake_manifest_report(m);
+  const bool write = r.refused.empty() || (keep_going && !r.set.walkers.empty());
+  for (size_t i = 0; i < r.refused.size(); ++i)
+    std::cerr << r.refused[i].to_string() << (write ? " (walker '" + r.refused_ids[i] + "' skipped)" : "") << "\n";
+  if (!write) return 2;
+  return save(r.set, out);
+}
+
 bool is_subcommand(const std::string& s) {
   return s == "builtin" || s == "info" || s == "bake" || s == "motion-map";
 }
@@ -48,9 +59,12 @@ int main(int argc, char** argv) {
   info->add_option("set", info_set, "stimulus-set file or built-in set name")->required();
 
   std::string manifest;
+  bool keep_going = false;
   auto* bake = app.add_subcommand("bake", "bake the BVH takes of a manifest into a stimulus set");
   bake->add_option("--manifest", manifest, "manifest JSON (see docs/plm-stimuli.md)")->required();
   bake->add_option("--out", out, "stimulus-set file to write")->required();
+  bake->add_flag("--keep-going", keep_going,
+                 "write the walkers that baked and list the refused ones on stderr (exit 0 if any baked)");
 
   std::string map_a, map_b, map_set, map_out;
   auto* mm = app.add_subcommand("motion-map", "draw the motion map of A against itself or against B as a PNG");
@@ -93,9 +107,7 @@ int main(int argc, char** argv) {
     if (*bake) {
       auto m = plm::load_manifest(manifest);
       if (!m) return fail(m.error());
-      auto set = plm::bake_manifest(*m);
-      if (!set) return fail(set.error());
-      return save(*set, out);
+      return bake_all(*m, keep_going, out);
     }
     if (*mm) {
       std::optional<plm::StimulusSet> set;

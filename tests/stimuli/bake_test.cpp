@@ -232,5 +232,97 @@ TEST(Bake, HandGivenFrameRangeIsUsed) {
   EXPECT_NE(too_short.error().file.find("07_01.bvh"), std::string::npos) << too_short.error().to_string();
 }
 
+TEST(Manifest, PeriodRangeIsReadAndChecked) {
+  Scratch s;
+  auto m = load_manifest(s.write("m.json", R"({"walkers": [{"id": "A", "file": "a.bvh", "period_range": [0.8, 2.6]}]})"));
+  ASSERT_TRUE(m.ok()) << m.error().to_string();
+  EXPECT_DOUBLE_EQ(m->walkers[0].period_min_s, 0.8);
+  EXPECT_DOUBLE_EQ(m->walkers[0].period_max_s, 2.6);
+  m = load_manifest(s.write("m.json", R"({"walkers": [{"id": "A", "file": "a.bvh"}]})"));
+  ASSERT_TRUE(m.ok());
+  EXPECT_DOUBLE_EQ(m->walkers[0].period_min_s, 0.6);
+  EXPECT_DOUBLE_EQ(m->walkers[0].period_max_s, 3.0);
+  for (const char* bad : {"[2, 1]", "[0.6]", "\"0.6-3\"", "[0.01, 2]", "[0.6, 1e9]", "[null, 2]"}) {
+    const InputError e = manifest_error(s, std::string(R"({"walkers": [{"id": "A", "file": "a.bvh", "period_range": )") + bad + "}]}");
+    EXPECT_EQ(e.where, "key walkers[0].period_range") << bad;
+    EXPECT_NE(e.message.find("[lo, hi] seconds"), std::string::npos) << e.message;
+  }
+}
+
+TEST(Bake, EveryRefusedWalkerIsReported) {
+  Scratch s;
+  s.write("broken.bvh", "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition\n");
+  s.write("chain.bvh", kChainBvh);
+  std::string walkers = R"({"id": "A", "file": "broken.bvh"}, {"id": "B", "file": "nowhere.bvh"}, {"id": "C", "file": "chain.bvh"})";
+  const bool real = fs::exists(PLM_MOCAP_DIR "/cmu-mb/07_01.bvh");
+  if (real) walkers += R"(, {"id": "D", "file": ")" PLM_MOCAP_DIR R"(/cmu-mb/07_01.bvh", "first_frame": 1})";
+  auto m = load_manifest(s.write("m.json", R"({"walkers": [)" + walkers + "]}"));
+  ASSERT_TRUE(m.ok()) << m.error().to_string();
+  const BakeReport r = bake_manifest_report(*m);
+  ASSERT_EQ(r.refused.size(), 3u);
+  EXPECT_EQ(r.refused_ids, (std::vector<std::string>{"A", "B", "C"}));
+  EXPECT_NE(r.refused[0].file.find("broken.bvh"), std::string::npos);
+  EXPECT_EQ(r.refused[1].where, "key walkers[1].file");
+  EXPECT_NE(r.refused[2].to_string().find("joint map"), std::string::npos) << r.refused[2].to_string();
+  if (real) {
+    ASSERT_EQ(r.set.walkers.size(), 1u);
+    EXPECT_EQ(r.set.walkers[0].id, "D");
+    EXPECT_EQ(r.set.hash, compute_stimulus_set_hash(r.set));
+  }
+  // bake_manifest still fails, with the first refusal.
+  auto set = bake_manifest(*m);
+  ASSERT_FALSE(set.ok());
+  EXPECT_EQ(set.error().to_string(), r.refused[0].to_string());
+}
+
+// Frames in messages and in the recorded source options are the file's, not counted from first_frame.
+TEST(Bake, FrameNumbersAreTheFilesOwn) {
+  if (!fs::exists(PLM_MOCAP_DIR)) GTEST_SKIP() << "shared mocap folder " PLM_MOCAP_DIR " is absent";
+  ManifestEntry e;
+  e.id = "C07a";
+  e.file = "cmu-mb/07_01.bvh";
+  e.path = PLM_MOCAP_DIR "/cmu-mb/07_01.bvh";
+  e.options.first_frame = 100;
+  e.options.last_frame = 300;
+  auto w = bake_walker(e);
+  ASSERT_TRUE(w.ok()) << w.error().to_string();
+  const auto& o = w->source["options"];
+  const int start = o["loop_start_frame"], a = o["steady_stretch"][0], b = o["steady_stretch"][1];
+  EXPECT_GE(a, 100) << o.dump();
+  EXPECT_LE(b, 300) << o.dump();
+  EXPECT_GE(start, a) << o.dump();
+  EXPECT_LE(start + w->period * 120, b + 1) << o.dump();
+  EXPECT_EQ(o["period_range"], nlohmann::json({0.6, 3.0}));
+  e.options.first_frame = 200;
+  e.options.last_frame = 260;
+  auto short_walk = bake_walker(e);
+  ASSERT_FALSE(short_walk.ok());
+  EXPECT_EQ(short_walk.error().where.rfind("frames 2", 0), 0u) << short_walk.error().to_string();
+  EXPECT_NE(short_walk.error().where.find("..260"), std::string::npos) << short_walk.error().to_string();
+}
+
+TEST(Bake, PeriodRangeReachesTheGaitSearch) {
+  if (!fs::exists(PLM_MOCAP_DIR)) GTEST_SKIP() << "shared mocap folder " PLM_MOCAP_DIR " is absent";
+  ManifestEntry e;
+  e.id = "C07a";
+  e.file = "cmu-mb/07_01.bvh";
+  e.path = PLM_MOCAP_DIR "/cmu-mb/07_01.bvh";
+  e.options.first_frame = 1;
+  e.period_min_s = 1.5;  // 07_01's cycle is about 1.08 s
+  e.period_max_s = 2.5;
+  auto w = bake_walker(e);
+  if (w.ok()) {
+    EXPECT_GE(w->period, 1.5);  // a double cycle at best, never outside the range
+  } else {
+    EXPECT_NE(w.error().message.find("gait cycle"), std::string::npos) << w.error().to_string();
+  }
+  e.period_min_s = 0.8;
+  e.period_max_s = 1.4;
+  w = bake_walker(e);
+  ASSERT_TRUE(w.ok()) << w.error().to_string();
+  EXPECT_NEAR(w->period, 1.08, 0.1);
+  EXPECT_EQ(w->source["options"]["period_range"], nlohmann::json({0.8, 1.4}));
+}
+
 }  // namespace
 }  // namespace plm

@@ -283,3 +283,88 @@ TEST(BvhImport, SeedCorpusValidAndBadFiles) {
 }
 
 }  // namespace
+
+namespace {
+
+std::string header_for_tests(const std::string& motion) {
+  return "HIERARCHY\nROOT r\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n"
+         " JOINT j\n {\n  OFFSET 0 1 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n"
+         "  End Site\n  {\n   OFFSET 0 1 0\n  }\n }\n}\n" + motion;  // MOTION starts on line 16
+}
+
+void expect_error(const plm::Result<plm::BvhClip>& r, const std::string& start, const std::string& problem) {
+  ASSERT_FALSE(r.ok()) << "want: " << problem;
+  const std::string msg = r.error().to_string();
+  EXPECT_EQ(msg.rfind(start, 0), 0u) << msg << "  (want start: " << start << ")";
+  EXPECT_NE(msg.find(problem), std::string::npos) << msg << "  (want: " << problem << ")";
+}
+
+// A Frame Time of 1e-9 s once reached the gait search as a 1e9 Hz clip and crashed it.
+TEST(BvhImport, AbsurdFrameTimeIsRefusedWithItsLineAndValue) {
+  const std::string two_frames = "0 0 0 0 0 0\n0 0 0 0 0 0\n";
+  for (const char* t : {"1e-9", "1e-300", "0.00001", "1.5", "86400"}) {
+    auto r = parse_bvh(header_for_tests("MOTION\nFrames: 2\nFrame Time: " + std::string(t) + "\n" + two_frames), "ft.bvh");
+    expect_error(r, "ft.bvh:line 18: ", "Frame Time '" + std::string(t) + "' s is");
+    if (!r.ok()) {
+      EXPECT_NE(r.error().message.find("outside 1 to 10000"), std::string::npos) << r.error().message;
+    }
+  }
+  for (const char* t : {"0.0001", "1", "0.0083333"})
+    EXPECT_TRUE(parse_bvh(header_for_tests("MOTION\nFrames: 2\nFrame Time: " + std::string(t) + "\n" + two_frames), "ft.bvh").ok()) << t;
+}
+
+// Finite but absurd numbers used to flow into the loop (a pelvis at 6e298 m, a knee bent 90 degrees).
+TEST(BvhImport, AbsurdValuesAreRefusedWithLineAndJoint) {
+  const std::string ok = "0 0 0 0 0 0\n";
+  expect_error(parse_bvh(header_for_tests("MOTION\nFrames: 3\nFrame Time: 0.01\n" + ok + "1e300 0 0 0 0 0\n" + ok), "v.bvh"),
+               "v.bvh:line 20: ", "frame 1: joint 'r': Xposition 1e+300 is 1e+300 m, beyond 1 km");
+  expect_error(parse_bvh(header_for_tests("MOTION\nFrames: 2\nFrame Time: 0.01\n" + ok + "0 1001 0 0 0 0\n"), "v.bvh"),
+               "v.bvh:line 20: ", "joint 'r': Yposition");
+  expect_error(parse_bvh(header_for_tests("MOTION\nFrames: 2\nFrame Time: 0.01\n" + ok + "0 0 0 0 1e200 0\n"), "v.bvh"),
+               "v.bvh:line 20: ", "joint 'j': Xrotation 1e+200 degrees");
+  // The OFFSET makes the skeleton look like centimetres; after scaling it is still 6.5e298 m.
+  std::string text = header_for_tests("MOTION\nFrames: 2\nFrame Time: 0.01\n" + ok + ok);
+  text.replace(text.find("OFFSET 0 1 0"), 12, "OFFSET 0 -6.5e300 0");
+  expect_error(parse_bvh(text, "o.bvh"), "o.bvh:line 8: ", "joint 'j': OFFSET value -6.5e+300 is -6.5e+298 m, beyond 1 km");
+  text = header_for_tests("MOTION\nFrames: 2\nFrame Time: 0.01\n" + ok + ok);
+  text.replace(text.rfind("OFFSET 0 1 0"), 12, "OFFSET 0 0 2e6");
+  plm::BvhImportOptions metres;
+  metres.units = LengthUnit::metres;
+  expect_error(parse_bvh(text, "e.bvh", metres), "e.bvh:line 12: ", "joint 'j': End Site OFFSET value 2e+06");
+  // Large but real values still load: a 900 m take in metres, a yaw unwrapped over many turns.
+  EXPECT_TRUE(parse_bvh(header_for_tests("MOTION\nFrames: 2\nFrame Time: 0.01\n" + ok + "900 1 0 3600 0 -7200\n"), "v.bvh", metres).ok());
+}
+
+TEST(BvhImport, ByteOrderMarkIsAccepted) {
+  const std::string text = header_for_tests("MOTION\nFrames: 1\nFrame Time: 0.01\n0 0 0 0 0 0\n");
+  auto r = parse_bvh("\xEF\xBB\xBF" + text, "bom.bvh");
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  EXPECT_EQ(r->clip.skeleton.joint_count(), 2);
+  // Line numbers still count from the file's first line.
+  expect_error(parse_bvh("\xEF\xBB\xBFHIERARCHY\nROOT r\n{\n bogus\n}\n", "bom.bvh"), "bom.bvh:line 4: ", "unexpected 'bogus'");
+}
+
+TEST(BvhImport, MessagesEscapeNonPrintableBytes) {
+  const std::string nul = std::string("HIERARCHY\nROOT r\n{\n bo") + '\0' + "gus\n}\n";
+  expect_error(parse_bvh(nul, "n.bvh"), "n.bvh:line 4: ", "unexpected 'bo\\x00gus'");
+  expect_error(parse_bvh("HIERARCHY\nROOT r\n{\n a\x01\x7f\xff\xc3(\n}\n", "n.bvh"), "n.bvh:line 4: ",
+               "unexpected 'a\\x01\\x7f\\xff\\xc3('");
+  // A CR alone ends no line but must not be echoed raw either.
+  expect_error(parse_bvh("HIERARCHY\nROOT r\r{\n", "n.bvh"), "n.bvh:line 2: ", "joint name 'r\\x0d{' contains a brace");
+  // Valid UTF-8 stays as written.
+  expect_error(parse_bvh("HIERARCHY\nROOT r\n{\n h\xc3\xbc\x66te\n}\n", "n.bvh"), "n.bvh:line 4: ", "unexpected 'h\xc3\xbc\x66te'");
+  EXPECT_EQ(plm::printable(std::string("\r\n\t\0", 4)), "\\x0d\\x0a\\x09\\x00");
+}
+
+TEST(BvhImport, HugeJointNameIsRefusedByItsLength) {
+  const std::string name(3 << 20, 'A');
+  auto r = parse_bvh("HIERARCHY\nROOT " + name + "\n{\n OFFSET 0 0 0\n}\n", "big.bvh");
+  expect_error(r, "big.bvh:line 2: ", "is 3145728 bytes, longer than 256");
+  if (!r.ok()) {
+    EXPECT_LT(r.error().to_string().size(), 200u);
+  }
+  EXPECT_TRUE(parse_bvh(header_for_tests("MOTION\nFrames: 1\nFrame Time: 0.01\n0 0 0 0 0 0\n").replace(15, 1, std::string(256, 'r')),
+                        "ok.bvh").ok());
+}
+
+}  // namespace

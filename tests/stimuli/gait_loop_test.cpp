@@ -2,6 +2,7 @@
 // walk-in-place frame, seam error; synthetic walks with planted truth, then the real files.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cmath>
 #include <functional>
 
@@ -336,6 +337,62 @@ TEST(GaitLoop, RefusesStandingStillAndBadInput) {
   EXPECT_NE(r.error().to_string().find("frames 10..100000"), std::string::npos) << r.error().to_string();
 }
 
+// A slow walk (2.3 s cycle) was refused when the search stopped at 2.0 s.
+TEST(GaitLoop, SlowWalkLoopsWithTheDefaultRange) {
+  for (double period : {2.3, 2.9}) {
+    WalkSpec w;
+    w.period_s = period;
+    w.speed = 0.5;
+    w.duration_s = 3.5 * period;
+    const auto loop = make_gait_loop(synthetic_walk(w));
+    ASSERT_TRUE(loop.ok()) << period << ": " << loop.error().to_string();
+    EXPECT_NEAR(loop->period_s, period, 1.0 / 120) << "full cycle, not one step";
+  }
+}
+
+// A refusal names what the search found, so the user can widen period_range.
+TEST(GaitLoop, RefusalOutsideTheRangeNamesWhatItFound) {
+  WalkSpec w;
+  w.period_s = 2.3;
+  w.speed = 0.5;
+  w.duration_s = 3.5 * 2.3;
+  GaitLoopOptions narrow;
+  narrow.max_period_s = 2.0;
+  const auto loop = make_gait_loop(synthetic_walk(w), narrow);
+  ASSERT_FALSE(loop.ok());
+  const std::string msg = loop.error().message;
+  std::printf("refused: %s\n", loop.error().to_string().c_str());
+  EXPECT_NE(msg.find("between 0.60 and 2.00 s"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(" m deep"), std::string::npos) << "names the valley's depth: " << msg;
+  // The search saw the profile still falling at its end: the hint points at the real cycle.
+  EXPECT_NE(msg.find("lowest at 2.00 s"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("widen period_range"), std::string::npos) << msg;
+}
+
+// A clip at an absurd frame rate (1e9 Hz) once sized the lag table by the rate and crashed.
+TEST(GaitLoop, AbsurdFrameRateIsRefusedNotACrash) {
+  Clip c = synthetic_walk(WalkSpec{});
+  for (double rate : {1e9, 1e15}) {
+    c.frame_rate = rate;
+    const auto loop = make_gait_loop(c);
+    ASSERT_FALSE(loop.ok()) << rate;
+    EXPECT_NE(loop.error().message.find("cycle"), std::string::npos) << loop.error().to_string();
+  }
+}
+
+// Frame numbers in messages follow the source file when the clip starts later in it.
+TEST(GaitLoop, MessagesNumberFramesAsTheSourceFile) {
+  WalkSpec w;
+  w.duration_s = 1.1 * 1.15;
+  GaitLoopOptions o;
+  o.frame_number_base = 100;
+  const auto loop = make_gait_loop(synthetic_walk(w), o);
+  ASSERT_FALSE(loop.ok());
+  const int n = static_cast<int>(std::lround(w.duration_s * 120));
+  EXPECT_EQ(loop.error().where.rfind("frames 1", 0), 0u) << loop.error().to_string();
+  EXPECT_NE(loop.error().where.find(".." + std::to_string(n - 1 + 100)), std::string::npos) << loop.error().to_string();
+}
+
 }  // namespace
 }  // namespace plm
 
@@ -435,8 +492,9 @@ TEST(GaitLoopRealData, RunAndStartStopTakesLoopPlausiblyOrRefuseClearly) {
     if (loop.ok()) {
       std::printf("%-32s looped: period %.3f s, stretch %d..%d, seam %.2f\n", rel, loop->period_s,
                   loop->stretch_first, loop->stretch_last, loop->seam_error);
+      // 131_01's steady stretch is a slow walk: a clean valley at 2.1 s, the mirror-pose peak at half.
       EXPECT_GE(loop->period_s, 0.6) << rel;
-      EXPECT_LE(loop->period_s, 2.0) << rel;
+      EXPECT_LE(loop->period_s, 3.0) << rel;
       EXPECT_LE(loop->seam_error, 2.0) << rel;
     } else {
       std::printf("%-32s refused: %s\n", rel, loop.error().to_string().c_str());

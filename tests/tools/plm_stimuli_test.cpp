@@ -2,6 +2,7 @@
 // errors on stderr and its outputs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -225,6 +226,55 @@ TEST(PlmStimuliTool, BakesTheSharedWalksManifest) {
   ASSERT_EQ(info.code, 0);
   EXPECT_NE(info.out.find("hash: " + set->hash), std::string::npos);
   for (const char* id : {"C02a", "C07a", "C12b", "B1n", "B1f", "B2m"}) EXPECT_NE(info.out.find(id), std::string::npos) << id;
+}
+
+// A tiny Frame Time once crashed bake and motion-map with SIGSEGV.
+TEST(PlmStimuliTool, TinyFrameTimeIsRefusedByBakeAndMotionMap) {
+  const std::string bvh = PLM_MOCAP_DIR "/cmu-mb/07_01.bvh";
+  if (!fs::exists(bvh)) GTEST_SKIP() << "shared mocap folder " PLM_MOCAP_DIR " is absent";
+  Scratch s;
+  std::string text = slurp(bvh);
+  const size_t at = text.find("Frame Time:");
+  ASSERT_NE(at, std::string::npos);
+  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+  text.replace(at, text.find('\n', at) - at, "Frame Time: 1e-9");
+  const std::string tiny = s.write("tiny.bvh", text);
+  const std::string where = "tiny.bvh:line " + std::to_string(line) + ": Frame Time '1e-9' s is";
+  expect_one_line_error(s.run("motion-map " + q(tiny) + " --out " + q(s.path("x.png"))), where);
+  s.write("m.json", R"({"walkers": [{"id": "A", "file": "tiny.bvh", "first_frame": 1}]})");
+  expect_one_line_error(s.run("bake --manifest " + q(s.path("m.json")) + " --out " + q(s.path("o.json"))), where);
+  EXPECT_FALSE(fs::exists(s.path("o.json")));
+}
+
+// Every refused walker gets its line; --keep-going writes the rest and lists the skipped ones.
+TEST(PlmStimuliTool, BakeReportsEveryRefusedWalkerAndKeepsGoingOnRequest) {
+  const std::string bvh = PLM_MOCAP_DIR "/cmu-mb/07_01.bvh";
+  if (!fs::exists(bvh)) GTEST_SKIP() << "shared mocap folder " PLM_MOCAP_DIR " is absent";
+  Scratch s;
+  s.write("broken.bvh", "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition\n");
+  const std::string m = s.write("m.json", R"({"walkers": [{"id": "A", "file": "broken.bvh"}, {"id": "G", "file": ")" + bvh +
+                                              R"(", "first_frame": 1}, {"id": "B", "file": "nowhere.bvh"}]})");
+  const std::string out = s.path("o.json");
+  ToolRun r = s.run("bake --manifest " + q(m) + " --out " + q(out));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(line_count(r.err), 2) << r.err;
+  EXPECT_NE(r.err.find("broken.bvh:line"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("m.json:key walkers[2].file: no such BVH file"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  r = s.run("bake --keep-going --manifest " + q(m) + " --out " + q(out));
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(line_count(r.err), 2) << r.err;
+  EXPECT_NE(r.err.find("(walker 'A' skipped)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(walker 'B' skipped)"), std::string::npos) << r.err;
+  auto set = plm::load_stimulus_set(out);
+  ASSERT_TRUE(set.ok()) << set.error().to_string();
+  ASSERT_EQ(set->walkers.size(), 1u);
+  EXPECT_EQ(set->walkers[0].id, "G");
+  // Nothing baked: no file even with --keep-going.
+  const std::string none = s.write("none.json", R"({"walkers": [{"id": "A", "file": "broken.bvh"}]})");
+  r = s.run("bake --keep-going --manifest " + q(none) + " --out " + q(s.path("none_out.json")));
+  expect_one_line_error(r, "broken.bvh:line");
+  EXPECT_FALSE(fs::exists(s.path("none_out.json")));
 }
 
 }  // namespace
