@@ -2,8 +2,16 @@
 //   plm-analyze SESSIONS... --out DIR [--include-incomplete] [--exclude P]... [--seed N]
 //   plm-analyze export SESSIONS... --csv FILE
 //   plm-analyze merge SESSIONS... --out all.sqlite
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +38,73 @@ void warn(const std::vector<std::string>& warnings) {
   for (const auto& w : warnings) std::cerr << "plm-analyze: warning: " << w << "\n";
 }
 
+const std::string kVersionLine = std::string("plm-analyze ") + plm::kVersion;
+const std::vector<std::string> kCommands = {"export", "merge"};
+
+// CLI11 alone reads "010" as octal, "0x10" as hex, "-1" into an unsigned as
+// 2^64 - 1 and lets "" through; this accepts plain decimal numbers only and
+// hands CLI11 the number without leading zeros (so use it with transform()).
+CLI::Validator whole_number(unsigned long long lo, unsigned long long hi) {
+  const std::string range = std::to_string(lo) + " to " + std::to_string(hi);
+  return CLI::Validator(
+      [lo, hi, range](std::string& in) -> std::string {
+        const bool digits = !in.empty() && std::all_of(in.begin(), in.end(), [](unsigned char c) { return std::isdigit(c); });
+        errno = 0;
+        const unsigned long long v = digits ? std::strtoull(in.c_str(), nullptr, 10) : 0;
+        if (!digits || errno == ERANGE || v < lo || v > hi) return "'" + in + "' is not a whole number from " + range;
+        in = std::to_string(v);
+        return "";
+      },
+      "in " + range);
+}
+
+// CLI::Range lets "nan" and "inf" through; this wants a finite number with
+// lo < x <= hi (or lo <= x <= hi when `lo_included`).
+CLI::Validator finite_number(double lo, double hi, bool lo_included, const std::string& what) {
+  return CLI::Validator(
+      [=](std::string& in) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(in.c_str(), &end);
+        const bool number = !in.empty() && *end == '\0' && std::isfinite(v);
+        if (!number || !(lo_included ? v >= lo : v > lo) || v > hi) return "'" + in + "' is not " + what;
+        return "";
+      },
+      what);
+}
+
+// Levenshtein distance, for "did you mean".
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) == b[j - 1];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (same ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// A first word that is no option, names no file or folder and does not look
+// like a path is a mistyped command, not a missing session: the line for it.
+std::optional<std::string> unknown_command(const std::string& word) {
+  std::error_code ec;
+  if (word.empty() || word[0] == '-' || word.find_first_of("/.") != std::string::npos ||
+      std::filesystem::exists(word, ec))
+    return std::nullopt;
+  std::string best;
+  size_t best_d = 3;  // suggest only within two edits
+  for (const auto& c : kCommands)
+    if (const size_t dist = edit_distance(word, c); dist < best_d) best = c, best_d = dist;
+  std::string line = "plm-analyze: unknown command '" + word + "'";
+  if (!best.empty()) return line + " (did you mean '" + best + "'?)";
+  return line + " and no such session file or folder (commands: export, merge; see --help)";
+}
+
 // Parses with CLI11; usage errors become one line and exit code 2.
 bool parse(CLI::App& app, int argc, char** argv, int& code) {
   try {
@@ -48,7 +123,7 @@ bool parse(CLI::App& app, int argc, char** argv, int& code) {
 
 int run_export(int argc, char** argv) {
   CLI::App app{"plm-analyze export: the tidy trial table, one row per attempt (timeouts included)"};
-  app.set_version_flag("--version", plm::kVersion);
+  app.set_version_flag("--version", kVersionLine);
   std::vector<std::string> inputs;
   std::string csv;
   app.add_option("sessions", inputs, "session databases and folders of them")->required();
@@ -67,7 +142,7 @@ int run_export(int argc, char** argv) {
 
 int run_merge(int argc, char** argv) {
   CLI::App app{"plm-analyze merge: one database holding every distinct session"};
-  app.set_version_flag("--version", plm::kVersion);
+  app.set_version_flag("--version", kVersionLine);
   std::vector<std::string> inputs;
   std::string out;
   app.add_option("sessions", inputs, "session databases and folders of them")->required();
@@ -86,7 +161,7 @@ int run_analyze(int argc, char** argv) {
       "plm-analyze: aggregate session databases into the perceptual difference matrix, analyse it "
       "(triangle inequality, PCA, k-means, reliability, MDS) and write matrix.json, CSVs, figures and report.html.\n"
       "Subcommands: 'plm-analyze export SESSIONS... --csv FILE', 'plm-analyze merge SESSIONS... --out all.sqlite'."};
-  app.set_version_flag("--version", plm::kVersion);
+  app.set_version_flag("--version", kVersionLine);
   std::vector<std::string> inputs;
   std::string out;
   pa::InclusionOptions inc;
@@ -96,20 +171,26 @@ int run_analyze(int argc, char** argv) {
   app.add_option("--out", out, "output folder")->required();
   app.add_flag("--include-incomplete", inc.include_incomplete, "also count answered trials of aborted/crashed sessions");
   app.add_option("--exclude", inc.exclude, "leave out a participant (repeatable)")->allow_extra_args(false);
-  app.add_option("--max-median-rt", max_rt, "exclude participants whose median response time exceeds S seconds");
-  app.add_option("--max-timeout-share", max_timeouts, "exclude participants whose share of timed-out attempts exceeds F");
-  app.add_option("--seed", opt.seed, "seed for k-means, split-half, bootstrap and the triangle null")->capture_default_str();
-  app.add_option("--restarts", opt.kmeans_restarts, "k-means restarts (>= 20)")->capture_default_str()->check(CLI::Range(20, 100000));
-  app.add_option("--split-half", opt.split_half_repeats, "split-half repeats")->capture_default_str()->check(CLI::Range(1, 1000000));
-  app.add_option("--bootstrap", opt.bootstrap_repeats, "bootstrap repeats")->capture_default_str()->check(CLI::Range(1, 1000000));
+  app.add_option("--max-median-rt", max_rt, "exclude participants whose median response time exceeds S seconds")
+      ->check(finite_number(0, 1e9, false, "a number of seconds above 0"))
+      ->default_str("off");
+  app.add_option("--max-timeout-share", max_timeouts, "exclude participants whose share of timed-out attempts exceeds F")
+      ->check(finite_number(0, 1, true, "a share from 0 to 1"))
+      ->default_str("off");
+  app.add_option("--seed", opt.seed, "seed for k-means, split-half, bootstrap and the triangle null")
+      ->capture_default_str()
+      ->transform(whole_number(0, UINT64_MAX).description(""));
+  app.add_option("--restarts", opt.kmeans_restarts, "k-means restarts (>= 20)")->capture_default_str()->transform(whole_number(20, 100000));
+  app.add_option("--split-half", opt.split_half_repeats, "split-half repeats")->capture_default_str()->transform(whole_number(1, 1000000));
+  app.add_option("--bootstrap", opt.bootstrap_repeats, "bootstrap repeats")->capture_default_str()->transform(whole_number(1, 1000000));
   app.add_option("--triangle-null", opt.triangle_null_permutations,
                  "random-answer permutations for the triangle-inequality null")
       ->capture_default_str()
-      ->check(CLI::Range(1, 1000000));
+      ->transform(whole_number(1, 1000000));
   int code = 0;
   if (!parse(app, argc, argv, code)) return code;
-  if (max_rt >= 0) inc.max_median_rt_s = max_rt;
-  if (max_timeouts >= 0) inc.max_timeout_share = max_timeouts;
+  if (app.count("--max-median-rt")) inc.max_median_rt_s = max_rt;
+  if (app.count("--max-timeout-share")) inc.max_timeout_share = max_timeouts;
   if (inputs.empty()) return fail({"", "", "plm-analyze: no session databases given (see --help)"});
 
   auto study = pa::load_study(inputs);
@@ -151,5 +232,9 @@ int main(int argc, char** argv) {
   // Subcommands by their first word; everything else is the analysis.
   if (first == "export") return run_export(argc - 1, argv + 1);
   if (first == "merge") return run_merge(argc - 1, argv + 1);
+  if (auto line = unknown_command(first)) {
+    std::cerr << *line << "\n";
+    return 2;
+  }
   return run_analyze(argc, argv);
 }

@@ -52,6 +52,23 @@ Result<std::vector<WalkerInfo>> parse_walkers(const std::string& file, const std
   return w;
 }
 
+// A trial answered twice would count twice (and, holding more attempts, win
+// over a clean copy of the session), so such a session is refused as damaged.
+Status check_answered_once(const std::string& file, const std::string& uuid,
+                           const std::vector<schema::AttemptRecord>& rows) {
+  std::map<std::pair<bool, int>, int> answered_at;  // (practice, trial) -> attempt
+  for (const schema::AttemptRecord& a : rows) {
+    if (a.outcome != schema::Outcome::answered) continue;
+    auto [it, first] = answered_at.emplace(std::make_pair(a.practice, a.trial), a.attempt);
+    if (first) continue;
+    const std::string trial = std::string(a.practice ? "practice " : "") + "trial " + std::to_string(a.trial);
+    return InputError{file, "session " + uuid + " " + trial,
+                      "damaged session: " + trial + " is answered twice (attempts " + std::to_string(it->second) +
+                          " and " + std::to_string(a.attempt) + ")"};
+  }
+  return Ok{};
+}
+
 struct RawSession {
   schema::SessionInfo info;
   std::vector<schema::AttemptRecord> attempts;
@@ -99,6 +116,7 @@ struct Loader {
   }
 
   Status add_session(const std::string& file, RawSession&& raw) {
+    if (auto ok = check_answered_once(file, raw.info.uuid, raw.attempts); !ok) return ok;
     auto info = std::move(raw.info);
     const std::string uuid = info.uuid;
     auto& hf = files_by_hash[info.stimulus_set_hash];

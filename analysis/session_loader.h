@@ -16,7 +16,8 @@ Result<std::vector<std::string>> expand_inputs(const std::vector<std::string>& i
 // known schema version, newer refused), reads every session in it, and
 // requires one stimulus set across all inputs: a mix is refused with the files
 // of each set listed. The same session uuid seen twice counts once (the copy
-// with more attempts is kept) and adds a warning.
+// with more attempts is kept) and adds a warning. A session with a trial
+// answered twice is refused as damaged, naming the file and the trial.
 //   inputs  session files and folders, as the user gave them
 Result<Study> load_study(const std::vector<std::string>& inputs);
 

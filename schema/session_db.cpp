@@ -4,8 +4,12 @@
 
 #include <sqlite3.h>
 
+#include <unistd.h>
+
+#include <cctype>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <random>
@@ -133,16 +137,107 @@ Status migrate(sqlite3* db, const std::string& path) {
   return Ok{};
 }
 
-Result<sqlite3*> open_raw(const std::string& path, int flags) {
+// Opens `target` (a path or a file: URI); errors name `name` (default: target).
+Result<sqlite3*> open_raw(const std::string& target, int flags, const std::string& name = "") {
   sqlite3* db = nullptr;
-  int rc = sqlite3_open_v2(path.c_str(), &db, flags | SQLITE_OPEN_FULLMUTEX, nullptr);
+  int rc = sqlite3_open_v2(target.c_str(), &db, flags | SQLITE_OPEN_FULLMUTEX, nullptr);
   if (rc != SQLITE_OK) {
-    InputError e{path, "", std::string("cannot open database: ") + (db ? sqlite3_errmsg(db) : sqlite3_errstr(rc))};
+    InputError e{name.empty() ? target : name, "",
+                 std::string("cannot open database: ") + (db ? sqlite3_errmsg(db) : sqlite3_errstr(rc))};
     sqlite3_close(db);
     return e;
   }
   sqlite3_extended_result_codes(db, 0);
   return db;
+}
+
+// ---- reading without writing beside the file ----
+
+namespace fs = std::filesystem;
+
+// A file: URI of the absolute path (empty authority, reserved bytes
+// percent-escaped) so that '?', '#' or '%' in a path cannot become parameters.
+std::string file_uri(const std::string& path, const char* query) {
+  std::error_code ec;
+  const std::string abs = fs::absolute(path, ec).string();
+  std::string u = "file://";
+  for (unsigned char c : ec ? path : abs) {
+    if (std::isalnum(c) || std::strchr("/-._~", c)) {
+      u += char(c);
+    } else {
+      char b[4];
+      std::snprintf(b, sizeof b, "%%%02X", c);
+      u += b;
+    }
+  }
+  return u + "?" + query;
+}
+
+bool folder_writable(const std::string& path) {
+  std::error_code ec;
+  fs::path dir = fs::absolute(path, ec).parent_path();
+  return !ec && ::access(dir.c_str(), W_OK) == 0;
+}
+
+std::uintmax_t size_or_zero(const std::string& path) {
+  std::error_code ec;
+  const auto n = fs::file_size(path, ec);
+  return ec ? 0 : n;
+}
+
+using ReadAccess = SessionDb::ReadAccess;
+
+// A WAL writer keeps -wal and -shm while connected and removes them on a clean
+// close, so without them the file alone holds every commit.
+ReadAccess choose_access(const std::string& path) {
+  std::error_code ec;
+  const bool wal = fs::exists(path + "-wal", ec), shm = fs::exists(path + "-shm", ec);
+  if (!wal && !shm) return ReadAccess::immutable;
+  if (folder_writable(path)) return ReadAccess::shared;
+  // Read-only folder (no -shm can be made): an empty -wal holds nothing.
+  return size_or_zero(path + "-wal") > 0 ? ReadAccess::snapshot : ReadAccess::immutable;
+}
+
+// An in-memory copy of the database at `disk` (opened writable, so SQLite
+// replays its -wal); errors name `name`.
+Result<sqlite3*> read_into_memory(const std::string& disk, const std::string& name) {
+  auto src = open_raw(disk, SQLITE_OPEN_READWRITE, name);
+  if (!src) return src.error();
+  auto mem = open_raw(":memory:", SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, name);
+  Result<sqlite3*> out = mem;
+  if (mem) {
+    sqlite3_backup* b = sqlite3_backup_init(*mem, "main", *src, "main");
+    if (b) sqlite3_backup_step(b, -1);
+    if (!b || sqlite3_backup_finish(b) != SQLITE_OK) {
+      out = sql_error(name, "reading the -wal", *mem);  // backup errors are on the destination
+      sqlite3_close(*mem);
+    }
+  }
+  sqlite3_close(*src);
+  return out;
+}
+
+// The file and its -wal copied to a private folder and read from there into
+// memory (the WAL holds commits not yet in the file); the folder is removed.
+Result<sqlite3*> open_snapshot(const std::string& path) {
+  const fs::path dir = fs::temp_directory_path() / ("plm-read-" + new_uuid());
+  const fs::path copy = dir / "session.sqlite";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!ec) fs::copy_file(path, copy, ec);
+  if (!ec && fs::exists(path + "-wal", ec)) fs::copy_file(path + "-wal", copy.string() + "-wal", ec);
+  Result<sqlite3*> out =
+      ec ? Result<sqlite3*>(InputError{path + "-wal", "", "holds attempts not yet in the database, and copying both "
+                                                          "to read them failed (" + ec.message() + ")"})
+         : read_into_memory(copy.string(), path);
+  fs::remove_all(dir, ec);
+  return out;
+}
+
+Result<sqlite3*> open_for_reading(const std::string& path, ReadAccess access) {
+  if (access == ReadAccess::snapshot) return open_snapshot(path);
+  const char* query = access == ReadAccess::immutable ? "mode=ro&immutable=1" : "mode=ro";
+  return open_raw(file_uri(path, query), SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, path);
 }
 
 // The checks shared by every opener of an existing file: it is SQLite, it is
@@ -372,16 +467,22 @@ Result<SessionDb> SessionDb::open_for_append(const std::string& path) {
   return db;
 }
 
-Result<SessionDb> SessionDb::open_read_only(const std::string& path) {
+Result<SessionDb> SessionDb::open_read_only(const std::string& path, ReadAccess access) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return InputError{path, "", "no such session database"};
-  auto raw = open_raw(path, SQLITE_OPEN_READONLY);
+  if (access == ReadAccess::automatic) access = choose_access(path);
+  auto raw = open_for_reading(path, access);
   if (!raw) return raw.error();
   SessionDb db(*raw, path);
   auto v = validate(db.db_, path);
   if (!v) return v.error();
   if (auto s = set_pragmas(db.db_, path, false); !s) return s.error();
   if (*v == latest_schema_version()) return db;
+  // A snapshot is already a private copy in memory: migrate it in place.
+  if (access == ReadAccess::snapshot) {
+    if (auto s = migrate(db.db_, path); !s) return s.error();
+    return db;
+  }
   // An older file: copy it into memory and migrate the copy, never the file.
   auto mem = open_raw(":memory:", SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
   if (!mem) return mem.error();

@@ -90,9 +90,16 @@ class SessionDb {
                                   const std::vector<PlannedScreen>& plan);
   // Opens an existing session for writing (resume). Checks integrity and version.
   static Result<SessionDb> open_for_append(const std::string& path);
+  // How a read-only handle reaches the file. `automatic` picks per file, so
+  // that reading writes nothing beside it when it can (read-only storage, a
+  // mode-444 file): `immutable` when no -wal/-shm exists (no writer is
+  // connected and every commit is in the file), `shared` (the live writer's
+  // WAL index) when they exist in a writable folder, else `snapshot` (a
+  // private copy of the file and its -wal, read in memory).
+  enum class ReadAccess { automatic, immutable, shared, snapshot };
   // Opens read-only for analysis: checks it is SQLite, integrity_check ok, a
   // known schema version (older ones migrated in memory), refuses newer ones.
-  static Result<SessionDb> open_read_only(const std::string& path);
+  static Result<SessionDb> open_read_only(const std::string& path, ReadAccess access = ReadAccess::automatic);
 
   SessionDb(SessionDb&&) noexcept;
   SessionDb& operator=(SessionDb&&) noexcept;

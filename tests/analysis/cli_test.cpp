@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 
 #include <nlohmann/json.hpp>
 
@@ -210,4 +211,141 @@ TEST(Cli, TriangleInequalityBesideItsNull) {
   EXPECT_NE(html.find("60 permutations"), std::string::npos);
   // Out of range: bad usage.
   EXPECT_EQ(run_analyze(d, q(d.path.string()) + " --out " + q(d.file("o")) + " --triangle-null 0").code, 2);
+}
+
+// ---- issue 11 ----
+
+namespace {
+
+std::vector<std::string> names_in(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Adds an attempt to a closed session through the schema layer.
+void append(const std::string& path, const plm::schema::AttemptRecord& a) {
+  auto db = plm::schema::SessionDb::open_for_append(path);
+  ASSERT_TRUE(db.ok()) << db.error().to_string();
+  ASSERT_TRUE(db->append_attempt(a).ok());
+}
+
+// Trial `trial` of the session at `path`, answered a second time.
+plm::schema::AttemptRecord answered_again(const std::string& path, int trial) {
+  auto db = plm::schema::SessionDb::open_read_only(path);
+  plm::schema::AttemptRecord again;
+  int last_attempt = 0;
+  const auto rows = db->attempts();
+  for (const auto& a : *rows)
+    if (!a.practice && a.trial == trial) {
+      again = a;
+      last_attempt = std::max(last_attempt, a.attempt);
+    }
+  again.attempt = last_attempt + 1;
+  again.slot = 1000;
+  return again;
+}
+
+}  // namespace
+
+// Item 22: a mode-444 session in a mode-555 folder (a share, a read-only
+// mount) is analysed, exported and merged, and nothing appears beside it.
+TEST(CliIssue11, ReadOnlySessionsInReadOnlyFolder) {
+  TempDir d;
+  const fs::path share = d.path / "share";
+  fs::create_directories(share);
+  for (int p = 0; p < 3; ++p) good_session(d, "share/P" + std::to_string(p) + ".sqlite", "P" + std::to_string(p));
+  const auto before = names_in(share);
+  for (const auto& n : before) fs::permissions(share / n, fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
+  fs::permissions(share, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                             fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
+  const RunResult a = run_analyze(d, q(share.string()) + " --out " + q(d.file("out")));
+  const RunResult e = run_analyze(d, "export " + q(share.string()) + " --csv " + q(d.file("t.csv")));
+  const RunResult m = run_analyze(d, "merge " + q(share.string()) + " --out " + q(d.file("all.sqlite")));
+  const auto after = names_in(share);
+  fs::permissions(share, fs::perms::owner_all, fs::perm_options::add);
+  EXPECT_EQ(a.code, 0) << a.err;
+  EXPECT_EQ(e.code, 0) << e.err;
+  EXPECT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(after, before);  // no -shm or -wal (root ignores the mode bits: this is the check there)
+}
+
+// Item 23: a trial answered twice is refused, naming the file and the trial,
+// alone and when it would win over a clean copy of the same session.
+TEST(CliIssue11, TrialAnsweredTwiceIsRefused) {
+  TempDir d;
+  const std::string clean = good_session(d, "clean.sqlite", "P01");
+  const std::string damaged = d.file("damaged.sqlite");
+  fs::copy_file(clean, damaged);
+  append(damaged, answered_again(damaged, 7));
+  expect_one_line_error(run_analyze(d, q(damaged) + " --out " + q(d.file("o1"))), damaged, "trial 7 is answered twice");
+  const RunResult both = run_analyze(d, q(clean) + " " + q(damaged) + " --out " + q(d.file("o2")));
+  expect_one_line_error(both, damaged, "trial 7 is answered twice");
+  EXPECT_FALSE(fs::exists(d.file("o2/matrix.json")));
+  expect_one_line_error(run_analyze(d, "merge " + q(clean) + " " + q(damaged) + " --out " + q(d.file("m.sqlite"))),
+                        damaged, "answered twice");
+  EXPECT_FALSE(fs::exists(d.file("m.sqlite")));
+  EXPECT_EQ(run_analyze(d, q(clean) + " --out " + q(d.file("o3"))).code, 0);
+}
+
+// Item 24: every numeric option out of range, not a number, or not plainly
+// written is bad usage (exit 2, one line naming the option), never ignored.
+TEST(CliIssue11, NumericOptionsAreValidated) {
+  TempDir d;
+  const std::string g = good_session(d, "p1.sqlite", "P01");
+  const std::string base = q(g) + " --out " + q(d.file("o")) + " ";
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"--max-timeout-share", "30"},  {"--max-timeout-share", "nan"}, {"--max-timeout-share", "-0.1"},
+      {"--max-timeout-share", "''"},  {"--max-median-rt", "-1"},      {"--max-median-rt", "0"},
+      {"--max-median-rt", "inf"},     {"--max-median-rt", "2s"},      {"--seed", "''"},
+      {"--seed", "-1"},               {"--seed", "0x10"},             {"--seed", "1.5"},
+      {"--seed", "18446744073709551616"}, {"--restarts", "0x20"},     {"--restarts", "''"},
+      {"--split-half", "0"},          {"--bootstrap", "-5"},          {"--triangle-null", "nan"}};
+  for (const auto& [option, value] : bad) {
+    const RunResult r = run_analyze(d, base + option + " " + value);
+    EXPECT_EQ(r.code, 2) << option << " " << value << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(option), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(d.file("o/matrix.json"))) << option << " " << value;
+  }
+  // In range: accepted and used (a leading zero is decimal, not octal).
+  const RunResult ok = run_analyze(d, base + "--max-timeout-share 1 --max-median-rt 30 --seed 010 --triangle-null 20");
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(d.file("o/matrix.json")))["kmeans"]["seed"], 10);
+  // A share of 0 excludes the participant with timeouts: nothing left.
+  EXPECT_EQ(run_analyze(d, base + "--max-timeout-share 0").code, 2);
+}
+
+// Item 25: a mistyped command is named as one, with the closest command;
+// --help shows the defaults; --version is "plm-analyze VERSION".
+TEST(CliIssue11, UnknownCommandHelpAndVersion) {
+  TempDir d;
+  RunResult r = run_analyze(d, "exprt " + q(d.file("x.sqlite")) + " --csv " + q(d.file("x.csv")));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "plm-analyze: unknown command 'exprt' (did you mean 'export'?)\n");
+  r = run_analyze(d, "merg a.sqlite --out b.sqlite");
+  EXPECT_NE(r.err.find("did you mean 'merge'?"), std::string::npos) << r.err;
+  r = run_analyze(d, "analyse --out o");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("unknown command 'analyse'"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  // A folder or file of that name is a session input, not a command.
+  fs::create_directories(d.file("exprt"));
+  r = run_analyze(d, "exprt --out o");  // run_analyze does not cd: the relative name is not there
+  EXPECT_NE(r.err.find("unknown command"), std::string::npos) << r.err;
+  r = run_analyze(d, q(d.file("exprt")) + " --out " + q(d.file("o")));
+  EXPECT_NE(r.err.find("no session databases"), std::string::npos) << r.err;
+
+  r = run_analyze(d, "--help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* s : {"--seed UINT=1", "=20", "=1000", "=200", "=off"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << "\n" << r.out;
+  const std::string version = run_analyze(d, "--version").out;
+  EXPECT_TRUE(std::regex_match(version, std::regex("plm-analyze [0-9]+\\.[0-9]+\\.[0-9]+[^ \n]*\n"))) << version;
+  for (const char* args : {"export --version", "merge --version"}) {
+    r = run_analyze(d, args);
+    EXPECT_EQ(r.code, 0);
+    EXPECT_EQ(r.out, version) << args;
+  }
 }

@@ -3,9 +3,11 @@
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 namespace fs = std::filesystem;
 using namespace plm::schema;
@@ -310,4 +312,109 @@ TEST(SessionDb, Uuid4Format) {
   ASSERT_EQ(u.size(), 36u);
   EXPECT_EQ(u[14], '4');
   EXPECT_NE(u, new_uuid());
+}
+
+// ---- reading from read-only storage (issue 11, item 22) ----
+
+namespace {
+
+std::set<std::string> names_in(const fs::path& dir) {
+  std::set<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) out.insert(e.path().filename().string());
+  return out;
+}
+
+// A cleanly closed session with `n` answered trials.
+void write_closed_session(const std::string& path, int n) {
+  auto db = SessionDb::create(path, make_info("P"), make_plan(n));
+  ASSERT_TRUE(db.ok()) << db.error().to_string();
+  for (int k = 1; k <= n; ++k) ASSERT_TRUE(db->append_attempt(make_attempt(k, 1, Outcome::answered)).ok());
+}
+
+// Restores write permission so that TempDir can clean up.
+struct Chmod {
+  fs::path p;
+  Chmod(const fs::path& path, fs::perms perms) : p(path) { fs::permissions(p, perms); }
+  ~Chmod() { fs::permissions(p, fs::perms::owner_all, fs::perm_options::add); }
+};
+
+}  // namespace
+
+TEST(SessionDbReadOnly, ReadingWritesNothingBesideTheFile) {
+  TempDir t;
+  write_closed_session(t.file("s.sqlite"), 3);
+  ASSERT_EQ(names_in(t.dir), std::set<std::string>{"s.sqlite"});
+  {
+    auto db = SessionDb::open_read_only(t.file("s.sqlite"));
+    ASSERT_TRUE(db.ok()) << db.error().to_string();
+    EXPECT_EQ(db->attempts()->size(), 3u);
+    EXPECT_EQ(names_in(t.dir), std::set<std::string>{"s.sqlite"});  // no -shm, no -wal while open
+  }
+  EXPECT_EQ(names_in(t.dir), std::set<std::string>{"s.sqlite"});
+}
+
+TEST(SessionDbReadOnly, Mode444FileInMode555Folder) {
+  TempDir t;
+  const fs::path ro = t.dir / "share";
+  fs::create_directories(ro);
+  const std::string f = (ro / "s.sqlite").string();
+  write_closed_session(f, 4);
+  Chmod file(f, fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
+  Chmod dir(ro, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read | fs::perms::group_exec |
+                    fs::perms::others_read | fs::perms::others_exec);
+  for (auto access : {SessionDb::ReadAccess::automatic, SessionDb::ReadAccess::immutable,
+                      SessionDb::ReadAccess::snapshot}) {
+    auto db = SessionDb::open_read_only(f, access);
+    ASSERT_TRUE(db.ok()) << db.error().to_string();
+    EXPECT_EQ(db->attempts()->size(), 4u);
+    EXPECT_EQ(db->session()->participant, "P");
+  }
+  // Root ignores the permission bits, so this is what shows the fix there.
+  EXPECT_EQ(names_in(ro), std::set<std::string>{"s.sqlite"});
+}
+
+TEST(SessionDbReadOnly, PathWithUriCharacters) {
+  TempDir t;
+  const std::string f = t.file("a b?c#d%20e&f=g.sqlite");
+  write_closed_session(f, 2);
+  auto db = SessionDb::open_read_only(f);
+  ASSERT_TRUE(db.ok()) << db.error().to_string();
+  EXPECT_EQ(db->attempts()->size(), 2u);
+  EXPECT_FALSE(SessionDb::open_read_only(t.file("a b")).ok());
+}
+
+// A session copied while its writer was connected (or after a kill -9): the
+// last attempts are only in the -wal. Reading must see them, and not by
+// ignoring the -wal (what immutable alone would do).
+TEST(SessionDbReadOnly, WalBesideTheFileIsRead) {
+  TempDir t;
+  auto writer = SessionDb::create(t.file("s.sqlite"), make_info("P"), make_plan(3));
+  ASSERT_TRUE(writer.ok());
+  for (int k = 1; k <= 3; ++k) ASSERT_TRUE(writer->append_attempt(make_attempt(k, 1, Outcome::answered)).ok());
+  const fs::path ro = t.dir / "share";
+  fs::create_directories(ro);
+  const std::string f = (ro / "s.sqlite").string();
+  fs::copy_file(t.file("s.sqlite"), f);
+  fs::copy_file(t.file("s.sqlite-wal"), f + "-wal");
+  ASSERT_GT(fs::file_size(f + "-wal"), 0u);
+  Chmod dir(ro, fs::perms::owner_read | fs::perms::owner_exec);
+  {
+    // The negative control: the file alone (immutable) misses what the -wal holds.
+    auto alone = SessionDb::open_read_only(f, SessionDb::ReadAccess::immutable);
+    EXPECT_FALSE(alone.ok() && alone->attempts().ok() && alone->attempts()->size() == 3u);
+  }
+  {
+    auto db = SessionDb::open_read_only(f, SessionDb::ReadAccess::snapshot);
+    ASSERT_TRUE(db.ok()) << db.error().to_string();
+    EXPECT_EQ(db->attempts()->size(), 3u);
+    EXPECT_EQ(names_in(ro), (std::set<std::string>{"s.sqlite", "s.sqlite-wal"}));
+  }
+  // automatic: the snapshot in a read-only folder; root can write there, so it
+  // shares the WAL index instead. Either way every attempt is there.
+  auto db = SessionDb::open_read_only(f);
+  ASSERT_TRUE(db.ok()) << db.error().to_string();
+  EXPECT_EQ(db->attempts()->size(), 3u);
+  if (geteuid() != 0) {
+    EXPECT_EQ(names_in(ro), (std::set<std::string>{"s.sqlite", "s.sqlite-wal"}));
+  }
 }
