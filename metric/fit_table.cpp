@@ -439,7 +439,7 @@ FitTable fit_choice_table(const std::vector<WalkerFeatures>& features, const Cho
   // The outer searches evaluate a cell ~21 times: few starts each, warm from the
   // previous evaluation's weights (the optimum moves little with n or s).
   ChoiceFitOptions inner = opt.choice;
-  inner.starts = std::max(10, opt.choice.starts / 20);
+  inner.starts = std::max(5, opt.choice.starts / 20);
   auto problem = [&](const PhaseGroupTable& T, const FitCell& c) {
     ChoiceProblem pb;
     pb.table = &T;
