@@ -49,6 +49,16 @@ int lowest(const std::vector<FitCell>& cells, double FitCell::*figure) {
   return best;
 }
 
+// Each cell's held-out figure minus the best cell's, with the 95 % interval of
+// its bootstrap draws.
+void set_deltas(std::vector<FitCell>& cells, int best, double FitCell::*figure,
+                const std::vector<std::vector<double>>& draws) {
+  for (size_t ci = 0; ci < cells.size(); ++ci) {
+    cells[ci].delta = cells[ci].*figure - cells[best].*figure;
+    cells[ci].delta_interval = {quantile(draws[ci], 0.025), quantile(draws[ci], 0.975)};
+  }
+}
+
 int free_weights(const FitCell& c) {
   int k = 0;
   for (size_t g = 0; g < c.w.size(); ++g) k += g >= c.excluded.size() || !c.excluded[g];
@@ -295,10 +305,7 @@ FitTable fit_table(const std::vector<WalkerFeatures>& features, const std::vecto
       for (size_t ci = 0; ci < cells.size(); ++ci)
         deltas[ci].push_back(std::sqrt(mse[ci] / n) - std::sqrt(mse[table.best_cv] / n));
     }
-    for (size_t ci = 0; ci < cells.size(); ++ci) {
-      cells[ci].delta = cells[ci].cv_rmse - cells[table.best_cv].cv_rmse;
-      cells[ci].delta_interval = {quantile(deltas[ci], 0.025), quantile(deltas[ci], 0.975)};
-    }
+    set_deltas(cells, table.best_cv, &FitCell::cv_rmse, deltas);
   }
   table.time.bootstrap = since(t1);
   tick();
@@ -571,10 +578,7 @@ FitTable fit_choice_table(const std::vector<WalkerFeatures>& features, const Cho
         for (int i = 0; i < I; ++i) s[ci] += count[i] * held[ci][i];
       for (size_t ci = 0; ci < cells.size(); ++ci) deltas[ci].push_back((s[ci] - s[table.best_cv]) / n);
     }
-    for (size_t ci = 0; ci < cells.size(); ++ci) {
-      cells[ci].delta = cells[ci].cv_nll - cells[table.best_cv].cv_nll;
-      cells[ci].delta_interval = {quantile(deltas[ci], 0.025), quantile(deltas[ci], 0.975)};
-    }
+    set_deltas(cells, table.best_cv, &FitCell::cv_nll, deltas);
   }
   table.time.bootstrap = since(t1);
   tick();
