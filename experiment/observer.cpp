@@ -4,7 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "experiment/json_fields.h"
+#include "stimuli/json_reader.h"
 
 #if PLM_HAVE_METRIC
 #include "metric/metric.h"
@@ -69,19 +69,19 @@ Result<std::vector<double>> style_truth(const StimulusSet& set, const std::strin
 }
 
 Result<std::vector<double>> matrix_truth(const StimulusSet& set, const std::string& path) {
-  auto j = read_json_object_file(path);
+  auto j = read_json_file(path, "difference matrix");
   if (!j) return j.error();
-  const auto& w = (*j)["walkers"];
-  const auto& d = (*j)["difference"];
-  if (!w.is_array()) return InputError{path, "key walkers", "expected an array of walker ids"};
-  if (!d.is_array() || d.size() != w.size())
-    return InputError{path, "key difference", "expected a " + std::to_string(w.size()) + " x " +
-                                                  std::to_string(w.size()) + " array"};
+  // A plm-analyze matrix.json carries more than the truth needs.
+  JsonObjectReader r(*j, path, "", UnknownKeys::allowed);
+  r.required("walkers").required("difference");
   std::vector<std::string> ids;
-  for (const auto& x : w) {
-    if (!x.is_string()) return InputError{path, "key walkers", "expected an array of walker ids"};
-    ids.push_back(x.get<std::string>());
-  }
+  r.strings("walkers", ids);
+  const nlohmann::json* dp = r.value("difference");
+  if (auto e = r.finish()) return *e;
+  const nlohmann::json& d = *dp;
+  if (!d.is_array() || d.size() != ids.size())
+    return InputError{path, "key difference", "expected a " + std::to_string(ids.size()) + " x " +
+                                                  std::to_string(ids.size()) + " array"};
   size_t n = set.walkers.size();
   std::vector<int> map(n, -1);
   for (size_t a = 0; a < n; ++a) {
@@ -130,10 +130,10 @@ Result<ObserverConfig> observer_config_from_json(const nlohmann::json& j, const 
   if (!j.is_object()) return InputError{file, "", "expected a JSON object"};
   ObserverConfig c;
   c.source_path = file;
-  JsonFields f(j, file);
+  JsonObjectReader f(j, file);
   bool has_truth = j.contains("truth");
   std::string kind = "style";
-  f.object("truth", [&](JsonFields& t) {
+  f.object("truth", [&](JsonObjectReader& t) {
     t.string("kind", kind);
     t.string("path", c.truth_path);
   });
@@ -165,7 +165,7 @@ Result<ObserverConfig> observer_config_from_json(const nlohmann::json& j, const 
 }
 
 Result<ObserverConfig> load_observer_config(const std::string& path) {
-  auto j = read_json_object_file(path);
+  auto j = read_json_file(path, "observer file");
   if (!j) return j.error();
   return observer_config_from_json(*j, path);
 }

@@ -3,14 +3,14 @@
 #include <filesystem>
 #include <fstream>
 
-#include "experiment/json_fields.h"
+#include "stimuli/json_reader.h"
 
 namespace plm::experiment {
 
 Result<StudyConfig> study_config_from_json(const nlohmann::json& j, const std::string& file) {
   if (!j.is_object()) return InputError{file, "", "expected a JSON object"};
   StudyConfig c;
-  JsonFields f(j, file);
+  JsonObjectReader f(j, file);
   f.integer("trials", c.trials, 1, 100000);
   f.number("time_limit_s", c.time_limit_s, 0.1, 86400);
   f.number("fixation_s", c.fixation_s, 0, 3600);
@@ -18,20 +18,20 @@ Result<StudyConfig> study_config_from_json(const nlohmann::json& j, const std::s
   f.string("design", c.design);
   if (c.design != "random" && c.design != "balanced") f.fail("design", "expected \"random\" or \"balanced\"");
   f.integer64("seed", c.seed);
-  f.object("texts", [&](JsonFields& t) {
+  f.object("texts", [&](JsonObjectReader& t) {
     t.string("instructions", c.texts.instructions);
     t.string("fixation", c.texts.fixation);
     t.string("pause", c.texts.pause);
     t.string("end", c.texts.end);
   });
-  f.object("colours", [&](JsonFields& t) {
+  f.object("colours", [&](JsonObjectReader& t) {
     t.rgb("background", c.colours.background);
     t.rgb("selection", c.colours.selection);
     t.rgb("text", c.colours.text);
     t.rgb("floor", c.colours.floor);
     t.rgb("wood", c.colours.wood);
   });
-  f.object("camera", [&](JsonFields& t) {
+  f.object("camera", [&](JsonObjectReader& t) {
     t.number("distance_m", c.camera.distance_m, 0.1, 100);
     t.number("height_m", c.camera.height_m, -10, 100);
     t.number("target_height_m", c.camera.target_height_m, -10, 100);
@@ -45,7 +45,7 @@ Result<StudyConfig> study_config_from_json(const nlohmann::json& j, const std::s
 }
 
 Result<StudyConfig> load_study_config(const std::string& path) {
-  auto j = read_json_object_file(path);
+  auto j = read_json_file(path, "study configuration");
   if (!j) return j.error();
   return study_config_from_json(*j, path);
 }

@@ -5,11 +5,14 @@
 //    "terms":[{"component":"angles","shaping":"sigmoid","n":1,"scale":1,"weights":{"head":0.1,...}}],
 //    "calibration":{"c":0.2,"slope":1}, "groups":{"head":["head"],...}, "skeleton":"mannequin" | [joint names],
 //    "samples_per_cycle":100, "stimulus_set_hash":"...", "fit":{"difference":..,"rmse":..,...}}
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "metric/metric.h"
+#include "stimuli/bvh_import.h"  // printable()
+#include "stimuli/json_reader.h"
 
 namespace plm {
 
@@ -96,18 +99,10 @@ Result<Metric> parse_metric(const ojson& j, const std::string& file);
 }
 
 Result<Metric> Metric::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return InputError{path, "", "cannot open metric file"};
-  std::stringstream ss;
-  ss << in.rdbuf();
   // Order-preserving: the weights are indexed by the order of "groups".
-  ojson j;
-  try {
-    j = ojson::parse(ss.str());
-  } catch (const nlohmann::json::parse_error& e) {
-    return InputError{path, "byte " + std::to_string(e.byte), "not valid JSON"};
-  }
-  return parse_metric(j, path);
+  auto j = read_ordered_json_file(path, "metric file");
+  if (!j) return j.error();
+  return parse_metric(*j, path);
 }
 
 Result<Metric> Metric::from_json(const nlohmann::json& j, const std::string& file) {
@@ -115,119 +110,104 @@ Result<Metric> Metric::from_json(const nlohmann::json& j, const std::string& fil
 }
 
 namespace {
-Result<Metric> parse_metric(const ojson& j, const std::string& file) {
-  auto err = [&](const std::string& key, const std::string& msg) { return InputError{file, "key " + key, msg}; };
-  if (!j.is_object()) return InputError{file, "", "metric file must hold a JSON object"};
-  if (!j.contains("format") || j["format"] != "plm-metric") return err("format", "expected \"plm-metric\"");
-  if (!j.contains("version") || !j["version"].is_number_integer() ||
-      (j["version"].get<int>() != 1 && j["version"].get<int>() != 2))
-    return err("version", "unsupported version (expected 1 or 2)");
-  const int version = j["version"].get<int>();
-  Metric m;
-  // Skeleton: "mannequin" or a list of joint names.
-  if (j.contains("skeleton")) {
-    const auto& s = j["skeleton"];
-    if (s.is_string()) {
-      if (s.get<std::string>() != "mannequin") return err("skeleton", "unknown skeleton '" + s.get<std::string>() + "'");
-    } else if (s.is_array()) {
-      for (size_t i = 0; i < s.size(); ++i) {
-        if (!s[i].is_string()) return err(index_key("skeleton", i), "joint name must be a string");
-        m.skeleton_joints.push_back(s[i].get<std::string>());
-      }
-      if (m.skeleton_joints.empty()) return err("skeleton", "empty joint list");
-      if (is_mannequin(m.skeleton_joints)) m.skeleton_joints.clear();
-    } else {
-      return err("skeleton", "expected \"mannequin\" or a list of joint names");
-    }
+// "skeleton": "mannequin" or a list of joint names.
+void read_skeleton_names(OrderedJsonObjectReader& r, Metric& m) {
+  const ojson* s = r.value("skeleton");
+  if (!s) return;
+  if (s->is_string()) {
+    if (s->get<std::string>() != "mannequin") r.fail("skeleton", "unknown skeleton (expected \"mannequin\" or a list of joint names)");
+    return;
   }
+  if (!s->is_array()) return r.fail("skeleton", "expected \"mannequin\" or a list of joint names");
+  r.strings("skeleton", m.skeleton_joints);
+  if (!r.failed() && m.skeleton_joints.empty()) r.fail("skeleton", "empty joint list");
+  if (is_mannequin(m.skeleton_joints)) m.skeleton_joints.clear();
+}
+
+// "groups": {name: [joint names]}; absent = the mannequin's nine.
+void read_groups(OrderedJsonObjectReader& r, Metric& m) {
+  const ojson* g = r.value("groups");
+  if (!g) {
+    if (!m.skeleton_joints.empty()) r.fail("groups", "required when the skeleton is not the mannequin");
+    return;
+  }
+  if (!g->is_object() || g->empty()) return r.fail("groups", "expected an object {group: [joint names]}");
   const std::vector<std::string> names = m.joint_names();
-  auto joint_index = [&](const std::string& n) {
-    for (size_t k = 0; k < names.size(); ++k)
-      if (names[k] == n) return static_cast<int>(k);
-    return -1;
-  };
-  // Groups: {name: [joint names]}; default the mannequin's nine.
-  if (j.contains("groups")) {
-    const auto& g = j["groups"];
-    if (!g.is_object() || g.empty()) return err("groups", "expected an object {group: [joint names]}");
-    m.groups = WeightGroups{};
-    for (auto it = g.begin(); it != g.end(); ++it) {
-      const std::string key = "groups." + it.key();
-      if (!it.value().is_array() || it.value().empty()) return err(key, "expected a non-empty list of joint names");
-      std::vector<int> idx;
-      for (size_t i = 0; i < it.value().size(); ++i) {
-        const auto& n = it.value()[i];
-        if (!n.is_string()) return err(index_key(key, i), "joint name must be a string");
-        const int k = joint_index(n.get<std::string>());
-        if (k < 0) return err(index_key(key, i), "joint '" + n.get<std::string>() + "' is not in the skeleton");
-        idx.push_back(k);
-      }
-      m.groups.names.push_back(it.key());
-      m.groups.joints.push_back(idx);
+  m.groups = WeightGroups{};
+  for (auto it = g->begin(); it != g->end() && !r.failed(); ++it) {
+    const std::string key = "groups." + it.key();
+    if (!it.value().is_array() || it.value().empty()) return r.fail(key, "expected a non-empty list of joint names");
+    std::vector<int> idx;
+    for (size_t i = 0; i < it.value().size(); ++i) {
+      const auto& n = it.value()[i];
+      if (!n.is_string()) return r.fail(index_key(key, i), "joint name must be a string");
+      const auto k = std::find(names.begin(), names.end(), n.get<std::string>());
+      if (k == names.end())
+        return r.fail(index_key(key, i), "joint '" + printable(n.get<std::string>().substr(0, 40)) + "' is not in the skeleton");
+      idx.push_back(int(k - names.begin()));
     }
-  } else if (!m.skeleton_joints.empty()) {
-    return err("groups", "required when the skeleton is not the mannequin");
+    m.groups.names.push_back(it.key());
+    m.groups.joints.push_back(idx);
   }
-  if (version == 1) {
-    if (!j.contains("c") || !j["c"].is_number() || !std::isfinite(j["c"].get<double>()))
-      return err("c", "expected a finite number");
-    m.calibration_c = j["c"].get<double>();
-  } else if (j.contains("calibration")) {
-    const auto& cal = j["calibration"];
-    if (!cal.is_object()) return err("calibration", "expected {\"c\": number, \"slope\": number}");
-    for (const char* k : {"c", "slope"}) {
-      if (!cal.contains(k)) continue;
-      if (!cal[k].is_number() || !std::isfinite(cal[k].get<double>()))
-        return err(std::string("calibration.") + k, "expected a finite number");
-    }
-    m.calibration_c = cal.value("c", 0.0);
-    m.calibration_slope = cal.value("slope", 1.0);
-  }
-  if (j.contains("samples_per_cycle")) {
-    if (!j["samples_per_cycle"].is_number_integer() || j["samples_per_cycle"].get<int>() < 2 ||
-        j["samples_per_cycle"].get<int>() > 100000)
-      return err("samples_per_cycle", "expected an integer in [2, 100000]");
-    m.samples_per_cycle = j["samples_per_cycle"].get<int>();
-  }
-  if (j.contains("stimulus_set_hash")) {
-    if (!j["stimulus_set_hash"].is_string()) return err("stimulus_set_hash", "expected a string");
-    m.stimulus_set_hash = j["stimulus_set_hash"].get<std::string>();
-  }
-  if (j.contains("fit")) m.fit = nlohmann::json::parse(j["fit"].dump());
-  if (!j.contains("terms") || !j["terms"].is_array() || j["terms"].empty())
-    return err("terms", "expected a non-empty list of terms");
-  for (size_t i = 0; i < j["terms"].size(); ++i) {
-    const auto& t = j["terms"][i];
-    const std::string key = index_key("terms", i);
-    if (!t.is_object()) return err(key, "expected an object");
-    MetricTerm term;
-    if (!t.contains("component") || !t["component"].is_string() ||
-        !parse_component(t["component"].get<std::string>(), term.component))
-      return err(key + ".component", "expected angles, positions or velocities");
-    if (!t.contains("shaping") || !t["shaping"].is_string() || !parse_shaping(t["shaping"].get<std::string>(), term.shaping))
-      return err(key + ".shaping", "expected squared, manhattan, sigmoid or power");
-    for (const char* p : {"n", "scale"}) {
-      if (!t.contains(p)) continue;
-      if (!t[p].is_number() || !std::isfinite(t[p].get<double>()) || t[p].get<double>() <= 0)
-        return err(key + "." + p, "expected a positive finite number");
-    }
-    term.n = t.value("n", 1.0);
-    term.scale = t.value("scale", 1.0);
-    if (!t.contains("weights") || !t["weights"].is_object()) return err(key + ".weights", "expected {group: weight}");
-    for (auto it = t["weights"].begin(); it != t["weights"].end(); ++it) {
-      bool known = false;
-      for (const auto& g : m.groups.names) known = known || g == it.key();
-      if (!known) return err(key + ".weights." + it.key(), "no such weight group in this metric");
-    }
+}
+
+// One entry of "terms": component, shaping, n, scale and a weight per group.
+void read_term(OrderedJsonObjectReader& t, const Metric& m, MetricTerm& term) {
+  t.required("component").required("shaping").required("weights");
+  std::string component, shaping;
+  t.string("component", component);
+  if (t.has("component") && !t.failed() && !parse_component(component, term.component))
+    t.fail("component", "expected angles, positions or velocities");
+  t.string("shaping", shaping);
+  if (t.has("shaping") && !t.failed() && !parse_shaping(shaping, term.shaping))
+    t.fail("shaping", "expected squared, manhattan, sigmoid or power");
+  t.number("n", term.n, 1e-12, 1e12);
+  t.number("scale", term.scale, 1e-12, 1e12);
+  t.object("weights", [&](OrderedJsonObjectReader& w) {
     for (const std::string& g : m.groups.names) {
-      if (!t["weights"].contains(g)) return err(key + ".weights", "missing weight for group '" + g + "'");
-      const auto& w = t["weights"][g];
-      if (!w.is_number() || !std::isfinite(w.get<double>()) || w.get<double>() < 0)
-        return err(key + ".weights." + g, "expected a finite weight >= 0");
-      term.group_weights.push_back(w.get<double>());
+      double x = 0;
+      if (!w.has(g)) w.fail(g, "missing weight for this group");
+      w.number(g, x, 0, 1e300);
+      term.group_weights.push_back(x);
     }
+    // A weight for a group the metric does not define is a mistake, not extra data.
+    if (const ojson* all = t.value("weights"))
+      for (auto it = all->begin(); it != all->end(); ++it)
+        if (std::find(m.groups.names.begin(), m.groups.names.end(), it.key()) == m.groups.names.end())
+          w.fail(it.key(), "no such weight group in this metric");
+  });
+}
+
+Result<Metric> parse_metric(const ojson& j, const std::string& file) {
+  if (!j.is_object()) return InputError{file, "", "metric file must hold a JSON object"};
+  if (!j.contains("format") || j["format"] != "plm-metric") return InputError{file, "key format", "expected \"plm-metric\""};
+  // Metric files carry the fit's record and provenance, which the metric does not read.
+  OrderedJsonObjectReader r(j, file, "", UnknownKeys::allowed);
+  r.required("version").required("terms");
+  r.ignore("format");
+  int version = 0;
+  r.integer("version", version, 1, 2);
+  Metric m;
+  read_skeleton_names(r, m);
+  read_groups(r, m);
+  if (version == 1) r.required("c").number("c", m.calibration_c, -1e300, 1e300);
+  else
+    r.object("calibration", [&](OrderedJsonObjectReader& cal) {
+      cal.number("c", m.calibration_c, -1e300, 1e300);
+      cal.number("slope", m.calibration_slope, -1e300, 1e300);
+      cal.ignore("meaning");
+    });
+  r.integer("samples_per_cycle", m.samples_per_cycle, 2, 100000);
+  r.string("stimulus_set_hash", m.stimulus_set_hash);
+  if (const ojson* fit = r.value("fit")) m.fit = nlohmann::json::parse(fit->dump());
+  if (const ojson* t = r.value("terms"); t && !r.failed() && (!t->is_array() || t->empty()))
+    return InputError{file, "key terms", "expected a non-empty list of terms"};
+  r.objects("terms", [&](OrderedJsonObjectReader& t, const std::string&) {
+    MetricTerm term;
+    read_term(t, m, term);
     m.terms.push_back(term);
-  }
+  });
+  if (auto e = r.finish()) return *e;
   return m;
 }
 

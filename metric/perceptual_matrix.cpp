@@ -1,40 +1,33 @@
 #include "metric/perceptual_matrix.h"
 
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <sstream>
+
+#include "stimuli/json_reader.h"
 
 namespace plm {
 
 Result<PerceptualMatrix> load_perceptual_matrix(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return InputError{path, "", "cannot open matrix file"};
-  std::stringstream ss;
-  ss << in.rdbuf();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ss.str());
-  } catch (const nlohmann::json::parse_error& e) {
-    return InputError{path, "byte " + std::to_string(e.byte), "not valid JSON"};
-  }
+  auto j = read_json_file(path, "matrix file");
+  if (!j) return j.error();
   auto err = [&](const std::string& key, const std::string& msg) { return InputError{path, "key " + key, msg}; };
-  if (!j.is_object()) return InputError{path, "", "expected a JSON object with walkers and difference"};
-  if (!j.contains("walkers") || !j["walkers"].is_array() || j["walkers"].size() < 3)
-    return err("walkers", "expected a list of at least 3 walker ids");
+  if (!j->is_object()) return InputError{path, "", "expected a JSON object with walkers and difference"};
+  // plm-analyze's matrix.json carries counts, provenance and more: only these keys are read.
+  JsonObjectReader r(*j, path, "", UnknownKeys::allowed);
+  r.required("walkers").required("difference");
   PerceptualMatrix m;
+  r.strings("walkers", m.walkers);
+  const nlohmann::json* dp = r.value("difference");
+  const nlohmann::json* reliability = r.value("reliability");
+  if (auto e = r.finish()) return *e;
+  if (m.walkers.size() < 3) return err("walkers", "expected a list of at least 3 walker ids");
   std::set<std::string> seen;
-  for (size_t i = 0; i < j["walkers"].size(); ++i) {
-    const auto& w = j["walkers"][i];
-    const std::string key = "walkers[" + std::to_string(i) + "]";
-    if (!w.is_string()) return err(key, "walker id must be a string");
-    if (!seen.insert(w.get<std::string>()).second) return err(key, "duplicate walker '" + w.get<std::string>() + "'");
-    m.walkers.push_back(w.get<std::string>());
-  }
+  for (size_t i = 0; i < m.walkers.size(); ++i)
+    if (!seen.insert(m.walkers[i]).second) return err("walkers[" + std::to_string(i) + "]", "duplicate walker id");
   const size_t n = m.walkers.size();
-  if (!j.contains("difference") || !j["difference"].is_array()) return err("difference", "expected a matrix (list of rows)");
-  const auto& d = j["difference"];
+  if (!dp->is_array()) return err("difference", "expected a matrix (list of rows)");
+  const auto& d = *dp;
   if (d.size() != n) return err("difference", std::to_string(d.size()) + " rows for " + std::to_string(n) + " walkers");
   m.difference.assign(n, std::vector<std::optional<double>>(n));
   for (size_t a = 0; a < n; ++a) {
@@ -59,11 +52,11 @@ Result<PerceptualMatrix> load_perceptual_matrix(const std::string& path) {
         return err("difference[" + std::to_string(a) + "][" + std::to_string(b) + "]", "matrix is not symmetric");
     }
   // Optional: the analysis' split-half reliability (noise ceiling of any model's correlation).
-  if (j.contains("reliability")) {
-    const auto& r = j["reliability"];
-    if (r.is_number()) m.noise_ceiling = r.get<double>();
-    else if (r.is_object() && r.contains("spearman_brown") && r["spearman_brown"].is_number())
-      m.noise_ceiling = r["spearman_brown"].get<double>();
+  if (reliability) {
+    const auto& rel = *reliability;
+    if (rel.is_number()) m.noise_ceiling = rel.get<double>();
+    else if (rel.is_object() && rel.contains("spearman_brown") && rel["spearman_brown"].is_number())
+      m.noise_ceiling = rel["spearman_brown"].get<double>();
   }
   return m;
 }

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "stimuli/json_reader.h"
 #include "stimuli/mannequin.h"
 #include "stimuli/procedural_walker.h"
 #include "stimuli/sha256.h"
@@ -60,15 +61,6 @@ struct Reader {
 
 bool finite_number(const json& v) { return v.is_number() && std::isfinite(v.get<double>()); }
 
-// An optional string key: absent leaves `out` as it is; any other type is an
-// error (json::value would throw a type_error that nothing upstream expects).
-bool optional_string(const json& obj, const char* key, std::string& out) {
-  if (!obj.contains(key)) return true;
-  if (!obj[key].is_string()) return false;
-  out = obj[key].get<std::string>();
-  return true;
-}
-
 Result<Vec3> read_vec3(const Reader& r, const json& v, const std::string& key) {
   if (!v.is_array() || v.size() != 3 || !finite_number(v[0]) || !finite_number(v[1]) || !finite_number(v[2]))
     return r.fail(key, "expected an array of 3 finite numbers");
@@ -120,31 +112,26 @@ Result<Pose> read_frame(const Reader& r, const json& f, int joints, const std::s
 }
 
 Result<Walker> read_walker(const Reader& r, const json& w, const Skeleton& skel, const std::string& key) {
-  if (!w.is_object()) return r.fail(key, "expected an object");
+  // Sets are written by plm-stimuli and may carry keys a newer version adds.
+  JsonObjectReader f(w, r.file, key + ".", UnknownKeys::allowed);
+  f.required("id").required("frame_rate").required("period").required("seam_error").required("frames");
   Walker out;
-  if (!w.contains("id") || !w["id"].is_string() || w["id"].get<std::string>().empty())
-    return r.fail(key + ".id", "expected a non-empty string");
-  out.id = w["id"].get<std::string>();
-  if (!optional_string(w, "label", out.label)) return r.fail(key + ".label", "expected a string");
-  out.source = w.value("source", json::object());
-  if (w.contains("style")) {
-    if (!w["style"].is_array()) return r.fail(key + ".style", "expected an array of numbers");
-    for (const auto& v : w["style"]) {
-      if (!finite_number(v)) return r.fail(key + ".style", "expected an array of numbers");
-      out.style.push_back(v.get<double>());
-    }
+  f.nonempty_string("id", out.id);
+  f.string("label", out.label);
+  if (const json* source = f.value("source")) {
+    if (!source->is_object()) f.fail("source", "expected an object");
+    else out.source = *source;
   }
-  for (const char* k : {"frame_rate", "period", "seam_error"})
-    if (!w.contains(k) || !finite_number(w[k])) return r.fail(key + "." + k, "expected a finite number");
-  out.loop.frame_rate = w["frame_rate"].get<double>();
-  out.period = w["period"].get<double>();
-  out.seam_error = w["seam_error"].get<double>();
-  if (out.loop.frame_rate <= 0) return r.fail(key + ".frame_rate", "must be positive");
-  if (!w.contains("frames") || !w["frames"].is_array() || w["frames"].size() < 2)
-    return r.fail(key + ".frames", "expected an array of at least 2 frames");
+  f.numbers("style", out.style);
+  f.number("frame_rate", out.loop.frame_rate, 1e-9, 1e6);
+  f.number("period", out.period, 0, 1e6);
+  f.number("seam_error", out.seam_error, 0, 1e6);
+  const json* frames = f.value("frames");
+  if (auto e = f.finish()) return *e;
+  if (!frames->is_array() || frames->size() < 2) return r.fail(key + ".frames", "expected an array of at least 2 frames");
   out.loop.skeleton = skel;
-  for (size_t i = 0; i < w["frames"].size(); ++i) {
-    auto p = read_frame(r, w["frames"][i], skel.joint_count(), key + ".frames[" + std::to_string(i) + "]");
+  for (size_t i = 0; i < frames->size(); ++i) {
+    auto p = read_frame(r, (*frames)[i], skel.joint_count(), key + ".frames[" + std::to_string(i) + "]");
     if (!p) return p.error();
     out.loop.frames.push_back(std::move(*p));
   }
@@ -221,45 +208,36 @@ Status save_stimulus_set(const StimulusSet& set, const std::string& path) {
 
 Result<StimulusSet> load_stimulus_set(const std::string& path) {
   const Reader r{path};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return InputError{path, "", "cannot open stimulus set"};
-  // Parse from memory: nlohmann's stream adapter reads a character at a time
-  // and was most of a headless session's start-up on a 4 MB set.
-  std::string text;
-  in.seekg(0, std::ios::end);
-  text.resize(size_t(std::max<std::streamoff>(0, in.tellg())));
-  in.seekg(0, std::ios::beg);
-  in.read(text.data(), std::streamsize(text.size()));
-  if (!in) return InputError{path, "", "cannot read stimulus set"};
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    return InputError{path, "byte " + std::to_string(e.byte), "not a JSON stimulus set"};
-  }
-  std::string format;
-  if (!j.is_object() || !optional_string(j, "format", format) || format != "plm-stimulus-set")
+  auto j = read_json_file(path, "stimulus set");
+  if (!j) return j.error();
+  if (!j->is_object() || !j->contains("format") || (*j)["format"] != "plm-stimulus-set")
     return r.fail("format", "not a plm stimulus set (expected \"plm-stimulus-set\")");
-  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != 1)
-    return r.fail("version", "unsupported stimulus set version (this build reads version 1)");
+  JsonObjectReader f(*j, path, "", UnknownKeys::allowed);
+  f.required("version").required("skeleton").required("walkers").required("hash");
+  f.ignore("format");
+  int version = 0;
+  f.integer("version", version, 0, 1 << 30);
+  if (!f.failed() && f.has("version") && version != 1)
+    f.fail("version", "unsupported stimulus set version (this build reads version 1)");
   StimulusSet set;
-  if (!optional_string(j, "name", set.name)) return r.fail("name", "expected a string");
-  if (j.contains("style_names") && j["style_names"].is_array())
-    for (const auto& n : j["style_names"]) set.style_names.push_back(n.is_string() ? n.get<std::string>() : "");
-  if (!j.contains("skeleton")) return r.fail("skeleton", "missing");
-  auto skel = read_skeleton(r, j["skeleton"]);
+  f.string("name", set.name);
+  f.strings("style_names", set.style_names);
+  const json* skeleton = f.value("skeleton");
+  const json* walkers = f.value("walkers");
+  std::string hash;
+  f.string("hash", hash);
+  if (auto e = f.finish()) return *e;
+  auto skel = read_skeleton(r, *skeleton);
   if (!skel) return skel.error();
-  if (!j.contains("walkers") || !j["walkers"].is_array() || j["walkers"].empty())
-    return r.fail("walkers", "expected a non-empty array");
-  for (size_t i = 0; i < j["walkers"].size(); ++i) {
-    auto w = read_walker(r, j["walkers"][i], *skel, "walkers[" + std::to_string(i) + "]");
+  if (!walkers->is_array() || walkers->empty()) return r.fail("walkers", "expected a non-empty array");
+  for (size_t i = 0; i < walkers->size(); ++i) {
+    auto w = read_walker(r, (*walkers)[i], *skel, "walkers[" + std::to_string(i) + "]");
     if (!w) return w.error();
     if (set.find(w->id)) return r.fail("walkers[" + std::to_string(i) + "].id", "duplicate walker id '" + w->id + "'");
     set.walkers.push_back(std::move(*w));
   }
   set.hash = compute_stimulus_set_hash(set);
-  if (!j.contains("hash") || !j["hash"].is_string() || j["hash"].get<std::string>() != set.hash)
-    return r.fail("hash", "content hash does not match the clip data (file edited or damaged)");
+  if (hash != set.hash) return r.fail("hash", "content hash does not match the clip data (file edited or damaged)");
   return set;
 }
 

@@ -283,14 +283,14 @@ TEST(SimulatedObserver, FileErrorsNameTheKey) {
     return r.ok() ? std::string("ok") : r.error().to_string();
   };
   EXPECT_EQ(f(R"({"truth": {"kind": "style"}})"), "ok");
-  EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "lapse_rate": "x"})"), "o.json:key lapse_rate: expected a number");
+  EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "lapse_rate": "x"})"), "o.json:key lapse_rate: expected a number, found the string \"x\"");
   EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "lapse_rate": 1.5})"), "o.json:key lapse_rate: expected a number in [0, 1]");
   EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "noise": 1})"), "o.json:key noise: unknown key");
   EXPECT_EQ(f(R"({"truth": {"kind": "style", "pth": "x"}})"), "o.json:key truth.pth: unknown key");
   EXPECT_EQ(f(R"({"truth": {"kind": "matrix"}})"), "o.json:key truth.path: missing (truth kind matrix needs a file)");
-  EXPECT_EQ(f(R"({"truth": "style"})"), "o.json:key truth: expected an object");
+  EXPECT_EQ(f(R"({"truth": "style"})"), "o.json:key truth: expected an object, found the string \"style\"");
   EXPECT_EQ(f(R"({"noise_sd": 0.1})").substr(0, 15), "o.json:key trut");
-  EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "seed": 1.5})"), "o.json:key seed: expected an integer or null");
+  EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "seed": 1.5})"), "o.json:key seed: expected an integer or null, found 1.5");
 }
 
 TEST(SimulatedObserver, ShippedObserversLoad) {
@@ -390,12 +390,12 @@ TEST(SimulatedObserver, ChoiceRuleKeysAreCheckedAndRoundTrip) {
   EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "choice_rule": "softmax"})"), "ok");
   EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "choice_rule": "probit"})"),
             "o.json:key choice_rule: expected \"argmin\" or \"softmax\"");
-  EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "choice_rule": 1})"), "o.json:key choice_rule: expected a string");
+  EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "choice_rule": 1})"), "o.json:key choice_rule: expected a string, found 1");
   EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "choice_rule": "softmax", "temperature": 0})"),
             "o.json:key temperature: must be above 0");
   EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "choice_rule": "softmax", "temperature": -0.1})"),
             "o.json:key temperature: expected a number in [0, 1000]");
-  EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "temperature": "warm"})"), "o.json:key temperature: expected a number");
+  EXPECT_EQ(f(R"({"truth": {"kind": "style"}, "temperature": "warm"})"), "o.json:key temperature: expected a number, found the string \"warm\"");
   // Non-finite temperatures cannot come from a file, but can from code.
   for (double t : {HUGE_VAL, std::nan("")}) {
     auto r = observer_config_from_json(nlohmann::json{{"truth", {{"kind", "style"}}}, {"temperature", t}}, "o.json");

@@ -39,18 +39,18 @@ TEST(StudyConfig, RoundTripThroughJson) {
 
 TEST(StudyConfig, ErrorsNameTheKey) {
   EXPECT_EQ(err("{}"), "ok");
-  EXPECT_EQ(err(R"({"time_limit_s": "10"})"), "study.json:key time_limit_s: expected a number");
-  EXPECT_EQ(err(R"({"trials": 6.5})"), "study.json:key trials: expected an integer");
+  EXPECT_EQ(err(R"({"time_limit_s": "10"})"), "study.json:key time_limit_s: expected a number, found the string \"10\"");
+  EXPECT_EQ(err(R"({"trials": 6.5})"), "study.json:key trials: expected an integer, found 6.5");
   EXPECT_EQ(err(R"({"trials": 0})"), "study.json:key trials: expected an integer in [1, 100000]");
   EXPECT_EQ(err(R"({"design": "latin"})"), "study.json:key design: expected \"random\" or \"balanced\"");
   EXPECT_EQ(err(R"({"camera": {"fov": 40}})"), "study.json:key camera.fov: unknown key");
   EXPECT_EQ(err(R"({"colours": {"wood": [1, 2, 3]}})"), "study.json:key colours.wood: expected [r, g, b] with values in [0, 1]");
-  EXPECT_EQ(err(R"({"texts": {"pause": 3}})"), "study.json:key texts.pause: expected a string");
+  EXPECT_EQ(err(R"({"texts": {"pause": 3}})"), "study.json:key texts.pause: expected a string, found 3");
   EXPECT_EQ(err(R"({"colors": {}})"), "study.json:key colors: unknown key");
 }
 
 TEST(StudyConfig, FileErrors) {
   auto missing = load_study_config("/nonexistent/plm/study.json");
   ASSERT_FALSE(missing.ok());
-  EXPECT_NE(missing.error().message.find("cannot read"), std::string::npos);
+  EXPECT_EQ(missing.error().message, "no such study configuration");
 }

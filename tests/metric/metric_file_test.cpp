@@ -75,7 +75,14 @@ TEST(MetricFile, ErrorsNameFileAndKey) {
       {R"({"format":"plm-metric","version":1,"c":0,"terms":[{"component":"angles","shaping":"power","n":0,"weights":{}}]})",
        "key terms[0].n"},
       {R"({"format":"plm-metric","version":1,"skeleton":["a","b"],"c":0,"terms":[]})", "key groups"},
-      {"{not json", "byte"},
+      // Wrong types are named, never an escaped nlohmann exception.
+      {R"({"format":"plm-metric","version":1,"c":0,"terms":[{"component":"angles","shaping":5,"weights":{}}]})",
+       "key terms[0].shaping: expected a string, found 5"},
+      {R"({"format":"plm-metric","version":"2","terms":[]})", "key version: expected an integer, found the string \"2\""},
+      {R"({"format":"plm-metric","version":2,"samples_per_cycle":1e300,"terms":[]})", "key samples_per_cycle"},
+      {R"({"format":"plm-metric","version":2,"stimulus_set_hash":[],"terms":[]})", "key stimulus_set_hash"},
+      {R"({"format":"plm-metric","version":1,"c":0,"terms":[7]})", "key terms[0]: expected a JSON object"},
+      {"{not json", "line 1, column"},
   };
   for (const Case& c : cases) {
     const std::string p = temp_file("bad.json", c.text);
