@@ -4,7 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <random>
+
+#include "stimuli/random.h"
 
 namespace plm::analysis {
 namespace {
@@ -15,11 +16,10 @@ double sq_dist(const Eigen::MatrixXd& X, int i, const Eigen::MatrixXd& C, int c)
 
 // k-means++: each next centre is drawn with probability proportional to the
 // squared distance to the nearest centre chosen so far (spreads the seeds out).
-Eigen::MatrixXd seed_plus_plus(const Eigen::MatrixXd& X, int k, std::mt19937_64& rng) {
+Eigen::MatrixXd seed_plus_plus(const Eigen::MatrixXd& X, int k, Random& rng) {
   const int n = static_cast<int>(X.rows());
   Eigen::MatrixXd C(k, X.cols());
-  std::uniform_int_distribution<int> first(0, n - 1);
-  C.row(0) = X.row(first(rng));
+  C.row(0) = X.row(rng.below(n));
   std::vector<double> d2(n, std::numeric_limits<double>::infinity());
   for (int c = 1; c < k; ++c) {
     double total = 0;
@@ -29,13 +29,13 @@ Eigen::MatrixXd seed_plus_plus(const Eigen::MatrixXd& X, int k, std::mt19937_64&
     }
     int pick = 0;
     if (total > 0) {
-      double u = std::uniform_real_distribution<double>(0.0, total)(rng);
+      double u = rng.uniform(0.0, total);
       for (pick = 0; pick < n - 1; ++pick) {
         if (u < d2[pick]) break;
         u -= d2[pick];
       }
     } else {
-      pick = first(rng);
+      pick = rng.below(n);
     }
     C.row(c) = X.row(pick);
   }
@@ -101,7 +101,7 @@ KMeansResult kmeans(const Eigen::MatrixXd& X, int k, std::uint64_t seed, int res
   if (n == 0 || k <= 0) return out;
   k = std::min(k, n);
   out.k = k;
-  std::mt19937_64 rng(seed);
+  Random rng(seed);
   Run best;
   best.inertia = std::numeric_limits<double>::infinity();
   for (int r = 0; r < out.restarts; ++r) {

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <random>
 
 #include "analysis/correlation.h"
+#include "stimuli/random.h"
 
 namespace plm::analysis {
 namespace {
@@ -50,12 +50,12 @@ SplitHalf split_half_reliability(const std::vector<PairCounts>& pp, int repeats,
   std::vector<int> ids = active(pp);
   if (ids.size() < 2 || pp.empty()) return s;
   const int n = static_cast<int>(pp[0].shown.rows());
-  std::mt19937_64 rng(seed);
+  Random rng(seed);
   std::vector<double> rs;
   const size_t half = ids.size() / 2;
   for (int rep = 0; rep < repeats; ++rep) {
     // A fresh random split of the participants into two halves.
-    std::shuffle(ids.begin(), ids.end(), rng);
+    rng.shuffle(ids);
     PairCounts a = zero_counts(n), b = zero_counts(n);
     for (size_t i = 0; i < ids.size(); ++i) accumulate(i < half ? a : b, pp[ids[i]]);
     const double r = pearson_upper(difference_from_counts(a), difference_from_counts(b));
@@ -76,13 +76,12 @@ BootstrapCi bootstrap_ci(const std::vector<PairCounts>& pp, int repeats, std::ui
   std::vector<int> ids = active(pp);
   if (ids.empty()) return ci;
   const int n = static_cast<int>(pp[0].shown.rows());
-  std::mt19937_64 rng(seed);
-  std::uniform_int_distribution<size_t> pick(0, ids.size() - 1);
+  Random rng(seed);
   // Per cell (a < b) the resampled D values, one per repeat where the pair was shown.
   std::vector<std::vector<double>> cells(static_cast<size_t>(n) * n);
   for (int rep = 0; rep < repeats; ++rep) {
     PairCounts sum = zero_counts(n);
-    for (size_t i = 0; i < ids.size(); ++i) accumulate(sum, pp[ids[pick(rng)]]);
+    for (size_t i = 0; i < ids.size(); ++i) accumulate(sum, pp[ids[size_t(rng.below64(ids.size()))]]);
     const Eigen::MatrixXd d = difference_from_counts(sum);
     for (int a = 0; a < n; ++a)
       for (int b = a + 1; b < n; ++b)

@@ -12,18 +12,11 @@ namespace {
 // The six pairs of a trial's four screen positions.
 constexpr int kPairs[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 
-// Uniform in [0, 6) by rejection: the standard distributions differ between
-// libraries, and the null must be the same on every build for a given seed.
-int random_pair(std::mt19937_64& g) {
-  constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
-  constexpr std::uint64_t kLimit = kMax - kMax % 6;
-  std::uint64_t x;
-  do x = g(); while (x >= kLimit);
-  return static_cast<int>(x % 6);
-}
+// One of the six pairs of a trial, uniformly (portable: same null for a seed everywhere).
+int random_pair(Random& g) { return g.below(6); }
 
 // Refills `chosen` with one random answer per trial; shown counts never change.
-void draw_chosen(Eigen::MatrixXi& chosen, const std::vector<Choice>& trials, std::mt19937_64& rng) {
+void draw_chosen(Eigen::MatrixXi& chosen, const std::vector<Choice>& trials, Random& rng) {
   chosen.setZero();
   for (const Choice& t : trials) {
     const int* pair = kPairs[random_pair(rng)];
@@ -47,7 +40,7 @@ void summarise(TriangleNull& r, double observed) {
 
 }  // namespace
 
-std::vector<Choice> random_answers(const std::vector<Choice>& trials, std::mt19937_64& rng) {
+std::vector<Choice> random_answers(const std::vector<Choice>& trials, Random& rng) {
   std::vector<Choice> out = trials;
   for (Choice& t : out) {
     const int* pair = kPairs[random_pair(rng)];
@@ -63,7 +56,7 @@ TriangleNull triangle_null(int n, const std::vector<Choice>& trials, double obse
   r.seed = seed;
   // No complete triple (or nothing to draw): there is no fraction to compare.
   if (!present(observed) || permutations <= 0) return r;
-  std::mt19937_64 rng(seed);
+  Random rng(seed);
   PairCounts counts = count_pairs(n, trials);
   r.fractions.reserve(permutations);
   for (int k = 0; k < permutations; ++k) {

@@ -5,10 +5,10 @@
 // observed fraction says something only when it stands above this null.
 #include <cstdint>
 #include <limits>
-#include <random>
 #include <vector>
 
 #include "analysis/choice.h"
+#include "stimuli/random.h"
 
 namespace plm::analysis {
 
@@ -25,7 +25,7 @@ struct TriangleNull {
 // One set of random answers to the same trials: each trial keeps its participant
 // and its four walkers; its chosen pair becomes one of its six pairs, uniformly
 // (one portable draw from `rng` per trial, in trial order).
-std::vector<Choice> random_answers(const std::vector<Choice>& trials, std::mt19937_64& rng);
+std::vector<Choice> random_answers(const std::vector<Choice>& trials, Random& rng);
 
 // `permutations` random answer sets drawn in turn from one mt19937_64 seeded with
 // `seed`, exactly as consecutive random_answers calls would; each gives D (shown

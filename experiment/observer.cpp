@@ -22,15 +22,6 @@ const char* kind_name(TruthKind k) {
   return "style";
 }
 
-// Portable draws (the standard distributions differ between libraries).
-double unit(std::mt19937_64& g) { return double(g() >> 11) * (1.0 / 9007199254740992.0); }
-int below(std::mt19937_64& g, int n) { return int(unit(g) * n) % n; }
-double gaussian(std::mt19937_64& g) {
-  // Box-Muller; 1 - u keeps the log away from zero.
-  double u = 1.0 - unit(g), v = unit(g);
-  return std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * M_PI * v);
-}
-
 const char* rule_name(ChoiceRule r) { return r == ChoiceRule::softmax ? "softmax" : "argmin"; }
 
 std::string resolve(const ObserverConfig& c) {
@@ -261,15 +252,15 @@ ObserverResponse SimulatedObserver::respond(const std::array<std::string, 4>& wa
   ObserverResponse r;
   // Draw every random number each trial, so one trial's outcome does not
   // shift the stream of the next.
-  double u_timeout = unit(rng_), u_lapse = unit(rng_);
-  int lapse_pair = below(rng_, 6);
+  double u_timeout = rng_.unit(), u_lapse = rng_.unit();
+  int lapse_pair = std::min(5, int(rng_.unit() * 6))  /* as recorded sessions were drawn */;
   double noise[6];
-  for (double& x : noise) x = gaussian(rng_);
-  double rt = std::exp(config_.rt_log_mean + config_.rt_log_sd * gaussian(rng_));
-  bool order = unit(rng_) < 0.5;
+  for (double& x : noise) x = rng_.gaussian();
+  double rt = std::exp(config_.rt_log_mean + config_.rt_log_sd * rng_.gaussian());
+  bool order = rng_.unit() < 0.5;
   // Softmax draws one more, after the argmin stream (which stays as it was).
   const bool softmax = config_.choice_rule == ChoiceRule::softmax;
-  double u_choice = softmax ? unit(rng_) : 0.0;
+  double u_choice = softmax ? rng_.unit() : 0.0;
   if (u_timeout < config_.timeout_rate || rt >= time_limit_s) {
     r.timeout = true;
     return r;

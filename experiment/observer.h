@@ -24,12 +24,12 @@
 // limit, the observer does not answer.
 #include <array>
 #include <optional>
-#include <random>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "stimuli/random.h"
 #include "stimuli/result.h"
 #include "stimuli/stimulus_set.h"
 
@@ -87,7 +87,7 @@ class SimulatedObserver {
   std::vector<std::string> ids_;
   std::vector<double> truth_;  // row-major #ids x #ids
   double scale_ = 1.0;         // 1 / mean off-diagonal truth
-  std::mt19937_64 rng_;
+  Random rng_;  // portable draws: same seed, same session everywhere
 };
 
 }  // namespace plm::experiment

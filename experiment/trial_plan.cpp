@@ -3,32 +3,15 @@
 #include <algorithm>
 #include <cstdint>
 #include <limits>
-#include <random>
 #include <set>
+
+#include "stimuli/random.h"
 
 namespace plm::experiment {
 namespace {
 
-// Portable draws from mt19937_64 (the standard distributions differ between
-// standard libraries; plans must not).
-struct Rng {
-  std::mt19937_64 g;
-  Rng(long long seed, std::uint64_t stream) {
-    std::seed_seq s{std::uint32_t(std::uint64_t(seed)), std::uint32_t(std::uint64_t(seed) >> 32),
-                    std::uint32_t(stream), std::uint32_t(stream >> 32)};
-    g.seed(s);
-  }
-  // Uniform integer in [0, n), by rejection so every value is equally likely.
-  int below(int n) {
-    std::uint64_t un = std::uint64_t(n);
-    std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % un;
-    std::uint64_t x;
-    do x = g(); while (x >= limit);
-    return int(x % un);
-  }
-  // Uniform double in [0, 1) from the top 53 bits.
-  double unit() { return double(g() >> 11) * (1.0 / 9007199254740992.0); }
-};
+// Plans must be the same on every platform: portable draws (stimuli/random.h).
+using Rng = Random;
 
 constexpr std::uint64_t kRealStream = 1, kPracticeStream = 2;
 
@@ -240,7 +223,7 @@ void draw(std::vector<schema::PlannedScreen>& out, const std::vector<std::string
     for (int s = 0; s < count; ++s) quads.push_back(draw_random(r, n));
   }
   // Phases from their own stream, independent of the design's draws.
-  Rng phase_rng(std::int64_t(r.g()), 3);
+  Rng phase_rng(std::int64_t(r.bits()), 3);
   for (int s = 0; s < count; ++s) {
     const std::array<int, 4>& q = quads[size_t(s)];
     schema::PlannedScreen p;

@@ -4,11 +4,11 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
-#include <random>
 #include <unordered_map>
 
 #include "metric/candidate_phases.h"
 #include "metric/parallel.h"
+#include "stimuli/random.h"
 
 namespace plm {
 
@@ -281,16 +281,13 @@ FixedChoiceFit fit_choice_fixed(const Eigen::MatrixXd& X, const ChoiceProblem& p
 
 namespace {
 
-// Portable uniform draw (the standard distributions differ between libraries).
-double unit(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0); }
-
 // A random non-negative direction, a third of its entries zero (good fits are
 // often sparse); excluded groups stay zero.
-std::vector<double> random_direction(std::mt19937_64& rng, int G, const std::vector<bool>& excluded) {
+std::vector<double> random_direction(Random& rng, int G, const std::vector<bool>& excluded) {
   std::vector<double> w(G, 0.0);
   bool any = false;
   for (int g = 0; g < G; ++g) {
-    const double u = unit(rng), e = -std::log(1.0 - unit(rng));
+    const double u = rng.unit(), e = rng.exponential();
     if ((!excluded.empty() && excluded[g]) || u < 0.33) continue;
     w[g] = e, any = true;
   }
@@ -331,7 +328,7 @@ ChoiceFitResult fit_choice(const ChoiceProblem& pb, const ChoiceFitOptions& o,
   std::vector<int> rows;
   for (int p = 0; p < P.pairs; ++p)
     if (used[p]) rows.push_back(p);
-  std::mt19937_64 rng(o.seed);
+  Random rng(o.seed);
   std::vector<std::vector<double>> starts = warm;
   for (int s = 0; s < o.starts; ++s) starts.push_back(random_direction(rng, G, pb.excluded));
   const int threads = std::max(1, o.threads);

@@ -4,12 +4,12 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
-#include <random>
 #include <unordered_set>
 
 #include "metric/candidate_phases.h"
 #include "metric/nnls.h"
 #include "metric/parallel.h"
+#include "stimuli/random.h"
 
 namespace plm {
 
@@ -51,16 +51,14 @@ void solve_fixed(const PhaseGroupTable& P, const std::vector<int>& rows, const s
 }
 
 // A random non-negative direction; a third of the entries are zeroed because good fits are often sparse.
-std::vector<double> random_weights(std::mt19937_64& rng, int G) {
-  std::exponential_distribution<double> e(1.0);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
+std::vector<double> random_weights(Random& rng, int G) {
   std::vector<double> w(G);
   bool any = false;
   for (int g = 0; g < G; ++g) {
-    w[g] = u(rng) < 0.33 ? 0.0 : e(rng);
+    w[g] = rng.unit() < 0.33 ? 0.0 : rng.exponential();
     any = any || w[g] > 0;
   }
-  if (!any) w[std::uniform_int_distribution<int>(0, G - 1)(rng)] = 1.0;
+  if (!any) w[rng.below(G)] = 1.0;
   return w;
 }
 
@@ -168,7 +166,7 @@ FitResult fit_weights(const PhaseGroupTable& P, const std::vector<double>& targe
     for (int p = 0; p < P.pairs; ++p) rows.push_back(p);
   const int G = P.groups;
   // All starts up front from one seeded stream, so the result does not depend on thread timing.
-  std::mt19937_64 rng(o.seed);
+  Random rng(o.seed);
   std::vector<std::vector<double>> starts = warm;
   for (int s = 0; s < o.starts; ++s) starts.push_back(random_weights(rng, G));
   Best best;

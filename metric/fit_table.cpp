@@ -4,11 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <map>
-#include <random>
 
 #include "metric/features.h"
 #include "metric/parallel.h"
 #include "metric/stats.h"
+#include "stimuli/random.h"
 
 namespace plm {
 
@@ -17,9 +17,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// Portable draws for the bootstraps (the standard distributions differ between libraries).
-double unit(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0); }
-int below(std::mt19937_64& g, int n) { return std::min(n - 1, static_cast<int>(unit(g) * n)); }
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -266,10 +263,10 @@ FitTable fit_table(const std::vector<WalkerFeatures>& features, const std::vecto
   // Bootstrap over pairs, every cell on the same resamples: 95 % percentile
   // intervals of each weight (so every table can say which are not identified).
   if (opt.bootstrap > 0 && !cells.empty() && P > 0) {
-    std::mt19937_64 rng(opt.fit.seed ^ 0x9e3779b97f4a7c15ull);
+    Random rng(opt.fit.seed ^ 0x9e3779b97f4a7c15ull);
     std::vector<std::vector<int>> samples(opt.bootstrap);
     for (auto& s : samples)
-      for (int k = 0; k < P; ++k) s.push_back(below(rng, P));
+      for (int k = 0; k < P; ++k) s.push_back(rng.below(P));
     FitOptions bo = opt.fit;
     bo.starts = 5;
     bo.threads = 1;
@@ -287,12 +284,12 @@ FitTable fit_table(const std::vector<WalkerFeatures>& features, const std::vecto
   // Cells against the best by held-out RMSE, resampling walkers: a resampled
   // set keeps each pair of distinct drawn walkers with its multiplicity.
   if (!cells.empty() && W > 1) {
-    std::mt19937_64 rng(opt.fit.seed ^ 0x51ed2701u);
+    Random rng(opt.fit.seed ^ 0x51ed2701u);
     const int R = std::max(200, opt.bootstrap);
     std::vector<std::vector<double>> deltas(cells.size());
     for (int b = 0; b < R; ++b) {
       std::vector<int> count(W, 0);
-      for (int k = 0; k < W; ++k) ++count[below(rng, W)];
+      for (int k = 0; k < W; ++k) ++count[rng.below(W)];
       std::vector<double> mse(cells.size(), 0.0);
       double n = 0;
       for (int p = 0; p < P; ++p) {
@@ -540,11 +537,11 @@ FitTable fit_choice_table(const std::vector<WalkerFeatures>& features, const Cho
   // Bootstrap over participants, every cell on the same resamples: a resample
   // counts each drawn participant's trials as often as drawn.
   if (opt.bootstrap > 0 && !cells.empty() && I > 1) {
-    std::mt19937_64 rng(opt.choice.seed ^ 0x9e3779b97f4a7c15ull);
+    Random rng(opt.choice.seed ^ 0x9e3779b97f4a7c15ull);
     std::vector<std::vector<double>> weights(opt.bootstrap);
     for (auto& wt : weights) {
       std::vector<double> count(I, 0.0);
-      for (int k = 0; k < I; ++k) count[below(rng, I)] += 1.0;
+      for (int k = 0; k < I; ++k) count[rng.below(I)] += 1.0;
       for (int i : data.participant) wt.push_back(count[i]);
     }
     ChoiceFitOptions bo = opt.choice;
@@ -565,12 +562,12 @@ FitTable fit_choice_table(const std::vector<WalkerFeatures>& features, const Cho
   // Cells against the best by held-out NLL per trial, resampling participants
   // (paired: the same resample for every cell).
   if (!cells.empty() && I > 1) {
-    std::mt19937_64 rng(opt.choice.seed ^ 0x51ed2701u);
+    Random rng(opt.choice.seed ^ 0x51ed2701u);
     const int R = std::max(200, opt.bootstrap);
     std::vector<std::vector<double>> deltas(cells.size());
     for (int b = 0; b < R; ++b) {
       std::vector<int> count(I, 0);
-      for (int k = 0; k < I; ++k) ++count[below(rng, I)];
+      for (int k = 0; k < I; ++k) ++count[rng.below(I)];
       double n = 0;
       for (int i = 0; i < I; ++i) n += count[i] * trials_of[i];
       std::vector<double> s(cells.size(), 0.0);

@@ -82,7 +82,7 @@ TEST(TriangleNull, EveryPermutationMatchesADirectRecomputation) {
   const pa::TriangleNull r = pa::triangle_null(n, kSmall, obs, R, 123);
   ASSERT_EQ(r.fractions.size(), static_cast<size_t>(R));
   // The same generator, answer set by answer set, counted from scratch.
-  std::mt19937_64 rng(123);
+  plm::Random rng(123);
   int at_least = 0;
   for (int k = 0; k < R; ++k) {
     const std::vector<Choice> answers = pa::random_answers(kSmall, rng);
@@ -142,7 +142,7 @@ TEST(TriangleNull, DrawsAreFixedForASeed) {
 
   // The draws themselves, pinned: mt19937_64 is the same everywhere, and so must
   // be the pair taken from it (a library's uniform_int_distribution need not be).
-  std::mt19937_64 rng(42);
+  plm::Random rng(42);
   std::vector<int> picks;
   const std::vector<Choice> one(12, trial({0, 1, 2, 3}, 0, 1));
   for (const Choice& t : pa::random_answers(one, rng)) picks.push_back(pair_index(t));
@@ -150,7 +150,7 @@ TEST(TriangleNull, DrawsAreFixedForASeed) {
 }
 
 TEST(TriangleNull, PairsAreUniform) {
-  std::mt19937_64 rng(3);
+  plm::Random rng(3);
   const std::vector<Choice> many(60000, trial({4, 7, 1, 9}, 4, 7));
   std::array<int, 6> count{};
   for (const Choice& t : pa::random_answers(many, rng)) ++count[pair_index(t)];
@@ -163,7 +163,7 @@ TEST(TriangleNull, IgnoresTheAnswersItReplaces) {
   // random answers to the same screens give the identical null.
   const auto planted = pa::testing::planted_two_groups(21, 14, 8);
   const auto structured = pa::testing::simulate_choices(planted, 3, 63, 0.02, 8);
-  std::mt19937_64 other(99);
+  plm::Random other(99);
   const auto random = pa::random_answers(structured, other);
   const auto a = pa::triangle_null(21, structured, observed_fraction(21, structured), 100, 4);
   const auto b = pa::triangle_null(21, random, observed_fraction(21, random), 100, 4);
