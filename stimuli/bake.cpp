@@ -6,9 +6,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "stimuli/bvh_import.h"
 #include "stimuli/gait_loop.h"
+#include "stimuli/json_reader.h"
 #include "stimuli/joint_map.h"
 #include "stimuli/retarget.h"
+#include "stimuli/walk_check.h"
 
 namespace plm {
 
@@ -16,11 +19,6 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
-
-struct ManifestReader {
-  std::string file;
-  InputError fail(const std::string& key, const std::string& msg) const { return {file, "key " + key, msg}; }
-};
 
 // Resolves `p` against `base` unless it is absolute.
 std::string resolve(const fs::path& base, const std::string& p) {
@@ -34,63 +32,39 @@ std::optional<LengthUnit> manifest_units(const std::string& text) {
   return parse_length_unit(text);
 }
 
-Result<ManifestEntry> read_entry(const ManifestReader& r, const json& w, const fs::path& root,
-                                 const std::string& key) {
-  if (!w.is_object()) return r.fail(key, "expected an object");
-  static const std::set<std::string> known = {"id", "label", "file", "units", "up",
-                                              "first_frame", "last_frame", "joint_map", "period_range"};
-  for (const auto& item : w.items())
-    if (!known.count(item.key())) return r.fail(key + "." + item.key(), "unknown key (expected one of id, label, file, units, up, first_frame, last_frame, joint_map, period_range)");
+// One walker of a manifest; `r` is that walker's object reader.
+ManifestEntry read_entry(JsonObjectReader& r, const fs::path& root) {
   ManifestEntry e;
-  for (const char* k : {"id", "file"}) {
-    if (!w.contains(k)) return r.fail(key + "." + k, "missing");
-    if (!w[k].is_string() || w[k].get<std::string>().empty()) return r.fail(key + "." + k, "expected a non-empty string");
+  r.required("id").required("file");
+  r.nonempty_string("id", e.id);
+  r.nonempty_string("file", e.file);
+  r.string("label", e.label);
+  std::string units, up, joint_map;
+  r.string("units", units);
+  if (!units.empty()) {
+    if (const auto u = manifest_units(units)) e.options.units = *u;
+    else r.fail("units", "unknown units '" + printable(units.substr(0, 40)) + "' (expected auto, cm, m, in or cmu)");
   }
-  e.id = w["id"].get<std::string>();
-  e.file = w["file"].get<std::string>();
-  e.path = resolve(root, e.file);
-  if (w.contains("label")) {
-    if (!w["label"].is_string()) return r.fail(key + ".label", "expected a string");
-    e.label = w["label"].get<std::string>();
+  if (r.has("up")) {
+    r.string("up", up);
+    if (up == "z" || up == "Z") e.options.up = UpAxis::z;
+    else if (up != "y" && up != "Y") r.fail("up", "expected \"y\" or \"z\"");
   }
-  if (w.contains("units")) {
-    if (!w["units"].is_string()) return r.fail(key + ".units", "expected a string");
-    const auto u = manifest_units(w["units"].get<std::string>());
-    if (!u) return r.fail(key + ".units", "unknown units '" + w["units"].get<std::string>() + "' (expected auto, cm, m, in or cmu)");
-    e.options.units = *u;
-  }
-  if (w.contains("up")) {
-    const std::string up = w["up"].is_string() ? w["up"].get<std::string>() : "";
-    if (up != "y" && up != "z" && up != "Y" && up != "Z") return r.fail(key + ".up", "expected \"y\" or \"z\"");
-    e.options.up = (up == "z" || up == "Z") ? UpAxis::z : UpAxis::y;
-  }
-  if (w.contains("first_frame")) {
-    if (!w["first_frame"].is_number_integer() || w["first_frame"].get<long long>() < 0)
-      return r.fail(key + ".first_frame", "expected an integer >= 0");
-    e.options.first_frame = static_cast<int>(std::min<long long>(w["first_frame"].get<long long>(), 1 << 30));
-  }
-  if (w.contains("last_frame")) {
-    if (!w["last_frame"].is_number_integer() || w["last_frame"].get<long long>() < -1)
-      return r.fail(key + ".last_frame", "expected an integer >= 0, or -1 for the last frame");
-    e.options.last_frame = static_cast<int>(std::min<long long>(w["last_frame"].get<long long>(), 1 << 30));
-    if (e.options.last_frame >= 0 && e.options.last_frame < e.options.first_frame)
-      return r.fail(key + ".last_frame", "is before first_frame");
-  }
-  if (w.contains("joint_map")) {
-    if (!w["joint_map"].is_string() || w["joint_map"].get<std::string>().empty())
-      return r.fail(key + ".joint_map", "expected a non-empty string (path of a JSON joint map)");
-    e.joint_map = w["joint_map"].get<std::string>();
-    e.joint_map_path = resolve(root, e.joint_map);
-  }
-  if (w.contains("period_range")) {
-    const json& p = w["period_range"];
+  // Frame numbers above 2^30 are no real take; capping keeps them in an int.
+  r.integer("first_frame", e.options.first_frame, 0, 1 << 30);
+  r.integer("last_frame", e.options.last_frame, -1, 1 << 30);
+  if (e.options.last_frame >= 0 && e.options.last_frame < e.options.first_frame)
+    r.fail("last_frame", "is before first_frame");
+  r.nonempty_string("joint_map", e.joint_map);
+  if (const nlohmann::json* p = r.value("period_range")) {
     // Human gait cycles run from about 0.4 s (running) to a few seconds (a shuffle).
-    if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number() ||
-        !(p[0].get<double>() >= 0.2 && p[0].get<double>() < p[1].get<double>() && p[1].get<double>() <= 10.0))
-      return r.fail(key + ".period_range", "expected [lo, hi] seconds with 0.2 <= lo < hi <= 10");
-    e.period_min_s = p[0].get<double>();
-    e.period_max_s = p[1].get<double>();
+    if (!p->is_array() || p->size() != 2 || !(*p)[0].is_number() || !(*p)[1].is_number() ||
+        !((*p)[0].get<double>() >= 0.2 && (*p)[0].get<double>() < (*p)[1].get<double>() && (*p)[1].get<double>() <= 10.0))
+      r.fail("period_range", "expected [lo, hi] seconds with 0.2 <= lo < hi <= 10");
+    else e.period_min_s = (*p)[0].get<double>(), e.period_max_s = (*p)[1].get<double>();
   }
+  if (!e.file.empty()) e.path = resolve(root, e.file);
+  if (!e.joint_map.empty()) e.joint_map_path = resolve(root, e.joint_map);
   return e;
 }
 
@@ -105,46 +79,55 @@ InputError with_file(InputError e, const std::string& path) {
 }  // namespace
 
 Result<Manifest> load_manifest(const std::string& path) {
-  const ManifestReader r{path};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return InputError{path, "", "cannot open manifest"};
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    return InputError{path, "byte " + std::to_string(e.byte), "not valid JSON"};
-  }
-  if (!j.is_object()) return InputError{path, "", "expected a JSON object with \"walkers\""};
+  auto j = read_json_file(path, "manifest");
+  if (!j) return j.error();
+  if (!j->is_object()) return InputError{path, "", "expected a JSON object with \"walkers\""};
+  JsonObjectReader r(*j, path);
+  r.required("walkers");
   Manifest m;
   m.path = path;
+  m.name = fs::path(path).stem().string();
+  r.string("name", m.name);
   const fs::path dir = fs::path(path).parent_path();
-  if (j.contains("name")) {
-    if (!j["name"].is_string()) return r.fail("name", "expected a string");
-    m.name = j["name"].get<std::string>();
-  } else {
-    m.name = fs::path(path).stem().string();
-  }
-  fs::path root = dir;
-  if (j.contains("mocap_root")) {
-    if (!j["mocap_root"].is_string()) return r.fail("mocap_root", "expected a string (folder of the BVH files)");
-    root = resolve(dir, j["mocap_root"].get<std::string>());
-  }
-  if (!j.contains("walkers")) return r.fail("walkers", "missing");
-  if (!j["walkers"].is_array() || j["walkers"].empty()) return r.fail("walkers", "expected a non-empty array");
+  std::string mocap_root;
+  r.string("mocap_root", mocap_root);
+  const fs::path root = mocap_root.empty() ? dir : fs::path(resolve(dir, mocap_root));
+  if (const nlohmann::json* w = r.value("walkers"); w && (!w->is_array() || w->empty()))
+    return InputError{path, "key walkers", "expected a non-empty array"};
   std::set<std::string> ids;
-  for (size_t i = 0; i < j["walkers"].size(); ++i) {
-    const std::string key = "walkers[" + std::to_string(i) + "]";
-    auto e = read_entry(r, j["walkers"][i], root, key);
-    if (!e) return e.error();
-    if (!ids.insert(e->id).second) return r.fail(key + ".id", "duplicate walker id '" + e->id + "'");
-    m.walkers.push_back(std::move(*e));
-  }
+  r.objects("walkers", [&](JsonObjectReader& w, const std::string& /*key*/) {
+    ManifestEntry e = read_entry(w, root);
+    if (w.failed()) return;
+    if (!ids.insert(e.id).second) return w.fail("id", "duplicate walker id '" + printable(e.id.substr(0, 40)) + "'");
+    m.walkers.push_back(std::move(e));
+  });
+  if (auto e = r.finish()) return *e;
   return m;
 }
 
+namespace {
+
+// How a take was read, for the plausibility check's hints.
+WalkContext walk_context(const BvhClip& bvh, const JointMap& map, const BvhImportOptions& options) {
+  WalkContext c;
+  c.up = options.up;
+  c.units = bvh.unit_used;
+  c.units_given = options.units != LengthUnit::automatic;
+  c.source_leg_m = source_leg_length(bvh.clip.skeleton, map);
+  c.convention = map.convention;
+  return c;
+}
+
+// The frames a take used, numbered as in the file: "frames 1..343".
+std::string frame_span(const BvhClip& bvh, const BvhImportOptions& options) {
+  const int last = options.last_frame < 0 ? bvh.frames_in_file - 1 : options.last_frame;
+  return "frames " + std::to_string(options.first_frame) + ".." + std::to_string(last);
+}
+
+}  // namespace
+
 Result<Clip> import_walk_on_mannequin(const std::string& bvh_path, const BvhImportOptions& options,
                                       const std::string& joint_map_path, std::string* convention) {
-  if (!fs::exists(bvh_path)) return InputError{bvh_path, "", "no such BVH file"};
   auto bvh = import_bvh(bvh_path, options);
   if (!bvh) return bvh.error();
   auto map = joint_map_path.empty() ? detect_joint_map(bvh->clip.skeleton, bvh_path)
@@ -153,6 +136,8 @@ Result<Clip> import_walk_on_mannequin(const std::string& bvh_path, const BvhImpo
   if (convention) *convention = map->convention;
   auto clip = retarget_to_mannequin(bvh->clip, *map);
   if (!clip) return with_file(clip.error(), bvh_path);
+  if (auto s = check_walk_plausibility(*clip, walk_context(*bvh, *map, options)); !s)
+    return InputError{bvh_path, frame_span(*bvh, options), s.error().message};
   return std::move(*clip);
 }
 
@@ -191,19 +176,30 @@ Result<Walker> bake_bvh_file(const std::string& bvh_path) {
   entry.id = std::filesystem::path(bvh_path).stem().string();
   entry.file = bvh_path;
   entry.path = bvh_path;
-  if (!std::filesystem::is_regular_file(bvh_path)) return InputError{bvh_path, "", "no such BVH file"};
+  if (auto s = check_input_file(bvh_path); !s) return s.error();
   return bake_walker(entry);
 }
 
 namespace {
 
+// A file named by a manifest key that is missing or not a regular file: the manifest's fault, so
+// the error names the key ("no such BVH file 'a.bvh'", "'takes': a directory, expected a BVH file").
+std::optional<InputError> check_manifest_file(const Manifest& manifest, const std::string& key,
+                                              const std::string& path, const std::string& what) {
+  const Status s = check_input_file(path, what);
+  if (s) return std::nullopt;
+  const std::string& m = s.error().message;
+  const std::string quoted = "'" + printable(path) + "'";
+  return InputError{manifest.path, key, m.rfind("no such", 0) == 0 ? m + " " + quoted : quoted + ": " + m};
+}
+
 // One entry of a manifest; a missing file is the manifest's fault, so the error names the entry.
 Result<Walker> bake_entry(const Manifest& manifest, size_t i) {
   const ManifestEntry& e = manifest.walkers[i];
   const std::string key = "key walkers[" + std::to_string(i) + "]";
-  if (!fs::is_regular_file(e.path)) return InputError{manifest.path, key + ".file", "no such BVH file '" + e.path + "'"};
-  if (!e.joint_map_path.empty() && !fs::is_regular_file(e.joint_map_path))
-    return InputError{manifest.path, key + ".joint_map", "no such joint map file '" + e.joint_map_path + "'"};
+  if (auto bad = check_manifest_file(manifest, key + ".file", e.path, "BVH file")) return *bad;
+  if (!e.joint_map_path.empty())
+    if (auto bad = check_manifest_file(manifest, key + ".joint_map", e.joint_map_path, "joint map file")) return *bad;
   return bake_walker(e);
 }
 

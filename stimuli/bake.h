@@ -45,7 +45,10 @@ struct Manifest {
 Result<Manifest> load_manifest(const std::string& path);
 
 // A BVH take on the mannequin, in the world frame (not yet looped): import,
-// joint map (detected, or loaded from joint_map_path when not empty), retarget.
+// joint map (detected, or loaded from joint_map_path when not empty), retarget,
+// then check_walk_plausibility (walk_check.h): an implausible result (wrong up
+// axis or units, left and right swapped) is refused as
+// "<bvh>:frames A..B: <what is wrong>: <likely cause and option>".
 // `convention` receives the joint-map convention used when not null.
 Result<Clip> import_walk_on_mannequin(const std::string& bvh_path, const BvhImportOptions& options,
                                       const std::string& joint_map_path = "",

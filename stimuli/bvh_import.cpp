@@ -3,9 +3,13 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <system_error>
 
 namespace plm {
 
@@ -197,7 +201,7 @@ std::optional<InputError> check_magnitudes(const Skeleton& skel, const std::vect
                                            const std::vector<int>& frame_line, double scale) {
   static const char* names[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
   const int n = skel.joint_count();
-  auto joint = [&](int j) { return "joint " + quoted(skel.names[j]) + ": "; };
+  auto joint = [&](int j) { return "joint " + quoted(std::string_view(skel.names[j])) + ": "; };
   for (int j = 0; j < n; ++j)
     for (int e = 0; e < 2; ++e)
       for (int k = 0; k < 3; ++k) {
@@ -482,6 +486,15 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name, const 
     return InputError{name, "", "last frame " + std::to_string(options.last_frame) + " is outside frames " +
                                     std::to_string(first) + ".." + std::to_string(frames - 1)};
 
+  // A Pose holds a quaternion per joint, channels or not, so thousands of joints without
+  // channels could make the clip far larger than the text; bound it by the file's size.
+  const double pose_bytes = double(last - first + 1) * skel.joint_count() * sizeof(Quat);
+  if (pose_bytes > 16.0 * static_cast<double>(text.size()) + double(64 << 20))
+    return fail(std::to_string(last - first + 1) + " frames of " + std::to_string(skel.joint_count()) +
+                    " joints would take " + std::to_string(static_cast<long long>(pose_bytes) >> 20) +
+                    " MiB, more than 16 times the file's size (joints without channels?)",
+                frames_line);
+
   // ---- units ----
   BvhClip out;
   out.frames_in_file = frames;
@@ -552,13 +565,44 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name, const 
   return out;
 }
 
+Status check_input_file(const std::string& path, const std::string& what) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status link = fs::symlink_status(path, ec);
+  if (ec || !fs::exists(link)) return InputError{path, "", "no such " + what};
+  const fs::file_status st = fs::status(path, ec);
+  if (ec == std::errc::too_many_symbolic_link_levels)
+    return InputError{path, "", "symbolic-link loop (too many levels of symbolic links), expected a " + what};
+  if (ec || !fs::exists(st)) {
+    std::error_code ec2;
+    const fs::path target = fs::read_symlink(path, ec2);
+    return InputError{path, "", "dangling symbolic link" + (ec2 ? std::string() : " to '" + printable(target.string()) + "'") +
+                                    ", expected a " + what};
+  }
+  const char* kind = fs::is_directory(st)       ? "a directory"
+                     : fs::is_fifo(st)           ? "a FIFO (named pipe)"
+                     : fs::is_character_file(st) ? "a character device"
+                     : fs::is_block_file(st)     ? "a block device"
+                     : fs::is_socket(st)         ? "a socket"
+                     : fs::is_regular_file(st)   ? nullptr
+                                                 : "not a regular file";
+  if (kind) return InputError{path, "", std::string(kind) + ", expected a " + what};
+  return Ok{};
+}
+
 Result<BvhClip> import_bvh(const std::string& path, const BvhImportOptions& options) {
+  if (auto s = check_input_file(path); !s) return s.error();
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) return InputError{path, "", "cannot read file (" + ec.message() + ")"};
+  // One allocation of the file's size: memory follows what the file holds.
+  if (size > kMaxBvhBytes)
+    return InputError{path, "", "file is " + std::to_string(size >> 20) + " MiB, larger than the 1024 MiB a BVH take may be"};
   std::ifstream in(path, std::ios::binary);
-  if (!in) return InputError{path, "", "cannot open file"};
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) return InputError{path, "", "cannot read file"};
-  const std::string text = ss.str();
+  if (!in) return InputError{path, "", "cannot open file (" + std::string(std::strerror(errno)) + ")"};
+  std::string text(static_cast<size_t>(size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  if (in.gcount() != static_cast<std::streamsize>(size)) return InputError{path, "", "cannot read file"};
   return parse_bvh(text, path, options);
 }
 

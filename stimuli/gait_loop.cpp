@@ -12,6 +12,8 @@ namespace plm {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Memory the lag table may take: a 20-minute take at 120 Hz with the default range needs 400 MiB.
+constexpr double kMaxLagTableMiB = 1024;
 
 double wrap_angle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
@@ -240,12 +242,15 @@ Clip to_walk_in_place(const Clip& loop) {
   return out;
 }
 
-double seam_error(const Clip& loop) {
+namespace {
+
+// Pose jumps of a loop at every frame step, the wrap included, over the median step.
+// Positions are global (FK, root included), steps the mean joint displacement, metres.
+std::vector<double> jump_ratios(const Clip& loop) {
   const int n = loop.frame_count();
-  if (n < 4) return std::numeric_limits<double>::infinity();
   const auto P = global_positions(loop);
   const size_t J = P[0].size();
-  if (J == 0) return 0.0;
+  if (J == 0) return std::vector<double>(n, 0.0);
   auto step = [&](int a, int b) {  // mean joint displacement from frame a to frame b
     double s = 0;
     for (size_t k = 0; k < J; ++k) s += (P[b][k] - P[a][k]).norm();
@@ -255,17 +260,38 @@ double seam_error(const Clip& loop) {
   for (int k = 0; k + 1 < n; ++k) steps.push_back(step(k, k + 1));
   std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
   const double median = steps[steps.size() / 2];
-  // Jump: the step across the wrap minus what the neighbouring steps predict (their mean), so
-  // smooth motion through the wrap scores ~0 and a pose discontinuity of one median step scores 1.
-  double jump = 0;
-  for (size_t k = 0; k < J; ++k) {
-    const Vec3 across = P[0][k] - P[n - 1][k];
-    const Vec3 around = 0.5 * ((P[n - 1][k] - P[n - 2][k]) + (P[1][k] - P[0][k]));
-    jump += (across - around).norm();
+  // Jump at step k -> k+1: the step minus what the neighbouring steps predict (their mean), so
+  // smooth motion scores ~0 and a pose discontinuity of one median step scores 1.
+  std::vector<double> out(n);
+  for (int k = 0; k < n; ++k) {
+    const int a = (k + n - 1) % n, b = k, c = (k + 1) % n, d = (k + 2) % n;
+    double jump = 0;
+    for (size_t j = 0; j < J; ++j) {
+      const Vec3 across = P[c][j] - P[b][j];
+      const Vec3 around = 0.5 * ((P[b][j] - P[a][j]) + (P[d][j] - P[c][j]));
+      jump += (across - around).norm();
+    }
+    jump /= J;
+    out[k] = median <= 1e-12 ? (jump <= 1e-12 ? 0.0 : std::numeric_limits<double>::infinity()) : jump / median;
   }
-  jump /= J;
-  if (median <= 1e-12) return jump <= 1e-12 ? 0.0 : std::numeric_limits<double>::infinity();
-  return jump / median;
+  return out;
+}
+
+}  // namespace
+
+double seam_error(const Clip& loop) {
+  const int n = loop.frame_count();
+  if (n < 4) return std::numeric_limits<double>::infinity();
+  // The step across the wrap: last frame -> frame 0.
+  return jump_ratios(loop)[n - 1];
+}
+
+LoopJump largest_jump(const Clip& loop) {
+  const int n = loop.frame_count();
+  if (n < 4) return {std::numeric_limits<double>::infinity(), 0};
+  const std::vector<double> r = jump_ratios(loop);
+  const int k = static_cast<int>(std::max_element(r.begin(), r.end()) - r.begin());
+  return {r[k], k};
 }
 
 static std::string edge_hint(const std::string& s) { return s.empty() ? s : "; " + s; }
@@ -297,8 +323,16 @@ Result<GaitLoop> make_gait_loop(const Clip& clip, const GaitLoopOptions& options
   // Lags in frames, bounded by the clip: an absurd frame rate must not size the tables.
   const int lo = static_cast<int>(std::min<double>(std::ceil(options.min_period_s * fps), N + 1.0));
   const int hi = static_cast<int>(std::min<double>(std::floor(options.max_period_s * fps), N));
+  // The lag table holds a distance per frame and lag; bound it, so a long take at a high rate
+  // is refused with a hint instead of exhausting memory.
+  const int max_lag = std::min(hi + 2, r1 - r0);
+  const double table_mib = 8.0 * (max_lag + 1.0) * N / (1 << 20);
+  if (table_mib > kMaxLagTableMiB)
+    return refuse(frames_label(r0, r1), "the gait search over " + std::to_string(N) + " frames at " + fmt(fps, 0) +
+                                            " Hz would take " + fmt(table_mib, 0) + " MiB, more than " +
+                                            fmt(kMaxLagTableMiB, 0) + ": give a shorter frame range (last_frame)");
   const Eigen::MatrixXd X = pose_features(clip);
-  const LagTable table = lag_table(X, r0, r1, std::min(hi + 2, r1 - r0));
+  const LagTable table = lag_table(X, r0, r1, max_lag);
 
   const std::string span = frames_label(r0, r1);
   auto coarse = estimate_period(table, r0, r1, lo, hi);

@@ -44,4 +44,17 @@ Clip to_walk_in_place(const Clip& loop);
 // frames: infinity. See docs/gait-loops.md for every step of the construction.
 double seam_error(const Clip& loop);
 
+// The largest pose jump between consecutive frames of a loop, the wrap included, measured as
+// seam_error measures the wrap (step minus the mean of the steps beside it, over the median
+// step), so a glitch of the source inside the loop (a one-frame jerk) shows as well as one at
+// the seam: smooth loops score well below 1, a one-frame jerk of d metres about 1.5·d / median.
+struct LoopJump {
+  double ratio = 0;  // jump / median frame-to-frame change; >= seam_error(loop)
+  int step = 0;      // the jump is from loop frame `step` to `step + 1` (the last step wraps to 0)
+};
+LoopJump largest_jump(const Clip& loop);
+
+// Above this largest jump a loop probably holds a glitch of the source: `plm-stimuli info` warns.
+inline constexpr double kJumpWarning = 3.0;
+
 }  // namespace plm

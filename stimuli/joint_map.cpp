@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
+
+#include "stimuli/bvh_import.h"
 
 namespace plm {
 
@@ -61,6 +64,20 @@ bool required(int j) {
          j == foot_r;
 }
 
+// Joints a built-in convention must find to be trusted: the required ones, the head and both
+// arms from the shoulder joint down. The rest (spine, chest, neck, clavicles, toes) are
+// optional: rigs often have one spine joint, no neck, no collar bones or no toes.
+bool essential(int j) {
+  using namespace mannequin_joint;
+  return required(j) || j == head || j == upperarm_l || j == forearm_l || j == hand_l || j == upperarm_r ||
+         j == forearm_r || j == hand_r;
+}
+
+// A name from a file, as a message may quote it: non-printable bytes escaped, at most 60 bytes.
+std::string shown(const std::string& name) {
+  return printable(name.substr(0, 60)) + (name.size() > 60 ? "..." : "");
+}
+
 int find_joint(const Skeleton& s, const std::string& name, bool mixamo) {
   for (int j = 0; j < s.joint_count(); ++j) {
     const std::string& n = s.names[j];
@@ -75,37 +92,46 @@ int find_joint(const Skeleton& s, const std::string& name, bool mixamo) {
   return -1;
 }
 
+// A convention matched against the skeleton: the map, how many of its names were found, and
+// the essential names it lacks.
+struct Match {
+  JointMap map;
+  int found = 0;
+  std::string missing_essential;
+};
+
+Match match_convention(const Convention& c, const Skeleton& source) {
+  const bool mixamo = std::string(c.name) == "mixamo";
+  Match m;
+  m.map.convention = c.name;
+  m.map.source.fill(-1);
+  for (int j = 0; j < mannequin_joint::count; ++j) {
+    if (c.joints[j][0] == '\0') continue;
+    m.map.source[j] = find_joint(source, c.joints[j], mixamo);
+    if (m.map.source[j] >= 0) ++m.found;
+    else if (essential(j)) m.missing_essential += (m.missing_essential.empty() ? "" : ", ") + std::string(c.joints[j]);
+  }
+  return m;
+}
+
 }  // namespace
 
-
+// The convention that finds every essential joint and the most joints overall (the first
+// listed on a tie); its optional joints that the skeleton lacks stay absent (-1).
 Result<JointMap> detect_joint_map(const Skeleton& source, const std::string& name_for_errors) {
-  std::string best_missing;
-  int best_found = -1;
+  std::optional<Match> best, closest;
   for (const Convention& c : kConventions) {
-    const bool mixamo = std::string(c.name) == "mixamo";
-    JointMap map;
-    map.convention = c.name;
-    map.source.fill(-1);
-    int found = 0;
-    std::string missing;
-    for (int j = 0; j < mannequin_joint::count; ++j) {
-      if (c.joints[j][0] == '\0') continue;
-      map.source[j] = find_joint(source, c.joints[j], mixamo);
-      if (map.source[j] >= 0) ++found;
-      else missing += (missing.empty() ? "" : ", ") + std::string(c.joints[j]);
-    }
-    if (missing.empty()) return map;
-    if (found > best_found) {
-      best_found = found;
-      best_missing = std::string(c.name) + " (missing " + missing + ")";
-    }
+    Match m = match_convention(c, source);
+    if (m.missing_essential.empty() && (!best || m.found > best->found)) best = m;
+    if (!closest || m.found > closest->found) closest = std::move(m);
   }
+  if (best) return best->map;
   std::string names;
-  for (int j = 0; j < std::min(source.joint_count(), 6); ++j) names += (j ? ", " : "") + source.names[j];
+  for (int j = 0; j < std::min(source.joint_count(), 6); ++j) names += (j ? ", " : "") + shown(source.names[j]);
   return InputError{name_for_errors, "",
                     "joint names (" + names + (source.joint_count() > 6 ? ", ..." : "") +
-                        ") match no built-in convention; closest is " + best_missing +
-                        "; give a JSON joint map"};
+                        ") match no built-in convention; closest is " + closest->map.convention + " (missing " +
+                        closest->missing_essential + "); give a JSON joint map"};
 }
 
 Result<JointMap> parse_joint_map(const std::string& json_text, const std::string& name, const Skeleton& source) {
@@ -123,12 +149,12 @@ Result<JointMap> parse_joint_map(const std::string& json_text, const std::string
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& key = it.key();
     const auto mj = m.find(key);
-    if (!mj) return InputError{name, "key " + key, "unknown mannequin joint (expected pelvis, spine, ..., toe_r)"};
+    if (!mj) return InputError{name, "key " + shown(key), "unknown mannequin joint (expected pelvis, spine, ..., toe_r)"};
     if (it.value().is_null()) continue;  // explicitly absent
     if (!it.value().is_string()) return InputError{name, "key " + key, "value must be a source joint name"};
     const std::string src = it.value().get<std::string>();
     const auto sj = source.find(src);
-    if (!sj) return InputError{name, "key " + key, "source joint '" + src + "' is not in the skeleton"};
+    if (!sj) return InputError{name, "key " + key, "source joint '" + shown(src) + "' is not in the skeleton"};
     map.source[*mj] = *sj;
   }
   for (int k = 0; k < mannequin_joint::count; ++k)
@@ -138,6 +164,7 @@ Result<JointMap> parse_joint_map(const std::string& json_text, const std::string
 }
 
 Result<JointMap> load_joint_map(const std::string& json_path, const Skeleton& source) {
+  if (auto s = check_input_file(json_path, "joint map file"); !s) return s.error();
   std::ifstream in(json_path, std::ios::binary);
   if (!in) return InputError{json_path, "", "cannot open file"};
   std::ostringstream ss;

@@ -16,6 +16,10 @@ struct JointMap {
 };
 
 // Detects one of the built-in conventions from the joint names, or an error naming the file.
+// A convention is accepted when the skeleton has all its essential joints (pelvis, head, and
+// per side upper arm, forearm, hand, thigh, calf, foot); its optional joints (spine, chest,
+// neck, clavicles, toes) may be absent (-1). Among accepted ones the most joints found wins.
+// Names quoted in errors are escaped with printable() (bvh_import.h).
 Result<JointMap> detect_joint_map(const Skeleton& source, const std::string& name_for_errors);
 
 // A lab's own map: JSON {"pelvis": "Hips", "thigh_l": "LeftUpLeg", ...}; errors name the key.

@@ -78,7 +78,8 @@ Vec3 mapped(const JointMap& map, const GlobalPose& g, std::initializer_list<int>
 Frames frame_vectors(const JointMap& map, const GlobalPose& g) {
   Frames f;
   f.pelvis_left = g.positions[map.source[thigh_l]] - g.positions[map.source[thigh_r]];
-  f.pelvis_up = mapped(map, g, {chest, spine, neck}) - g.positions[map.source[pelvis]];
+  // A rig without spine joints (optional in a map) takes the pelvis's up from the head.
+  f.pelvis_up = mapped(map, g, {chest, spine, neck, head}) - g.positions[map.source[pelvis]];
   // A source without a trunk: the pelvis stays upright.
   if (f.pelvis_up.norm() < kTiny) f.pelvis_up = Vec3::UnitY();
   f.chest_up = mapped(map, g, {neck, head}) - mapped(map, g, {spine});
@@ -121,6 +122,15 @@ bool source_bone(const Skeleton& s, const JointMap& map, const GlobalPose& g, in
   return dir.norm() > kTiny;
 }
 
+// Leg length (hip to ankle along the chain) of a rest pose, averaged over both sides;
+// idx gives the skeleton's joint per mannequin joint.
+double leg_length(const GlobalPose& g, const std::array<int, count>& idx) {
+  double sum = 0;
+  for (auto [t, c, f] : {std::array<int, 3>{thigh_l, calf_l, foot_l}, std::array<int, 3>{thigh_r, calf_r, foot_r}})
+    sum += (g.positions[idx[c]] - g.positions[idx[t]]).norm() + (g.positions[idx[f]] - g.positions[idx[c]]).norm();
+  return sum / 2;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -128,6 +138,14 @@ double median(std::vector<double> v) {
 }
 
 }  // namespace
+
+double source_leg_length(const Skeleton& s, const JointMap& map) {
+  for (int j : {thigh_l, calf_l, foot_l, thigh_r, calf_r, foot_r})
+    if (map.source[j] < 0 || map.source[j] >= s.joint_count()) return 0.0;
+  Pose rest;
+  rest.local_rotations.assign(s.joint_count(), Quat::Identity());
+  return leg_length(forward_kinematics(s, rest), map.source);
+}
 
 // Steps, per frame:
 //  1. FK of the source frame and (once) of the source rest pose.
@@ -166,16 +184,9 @@ Result<Clip> retarget_to_mannequin(const Clip& source, const JointMap& map) {
   mrest.local_rotations.assign(count, Quat::Identity());
   const GlobalPose gmr = forward_kinematics(m, mrest);
 
-  // Leg lengths (hip to ankle along the chain), averaged over both sides.
-  auto leg = [&](const GlobalPose& g, const std::array<int, count>& idx) {
-    double sum = 0;
-    for (auto [t, c, f] : {std::array<int, 3>{thigh_l, calf_l, foot_l}, std::array<int, 3>{thigh_r, calf_r, foot_r}})
-      sum += (g.positions[idx[c]] - g.positions[idx[t]]).norm() + (g.positions[idx[f]] - g.positions[idx[c]]).norm();
-    return sum / 2;
-  };
   std::array<int, count> identity_map;
   for (int j = 0; j < count; ++j) identity_map[j] = j;
-  const double source_leg = leg(gsr, map.source);
+  const double source_leg = leg_length(gsr, map.source);
   if (!(source_leg > kTiny)) return InputError{"", "", "source legs have zero length"};
   const double k = mannequin_leg_length() / source_leg;
 

@@ -14,4 +14,8 @@ namespace plm {
 // same frame rate and frame count, world frame (walk-in-place is done later).
 Result<Clip> retarget_to_mannequin(const Clip& source, const JointMap& map);
 
+// Hip-to-ankle length of the source's legs in its rest pose (skeleton units, metres once
+// imported), averaged over both sides; 0 when the map lacks a leg joint.
+double source_leg_length(const Skeleton& source, const JointMap& map);
+
 }  // namespace plm

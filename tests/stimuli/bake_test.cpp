@@ -71,7 +71,7 @@ TEST(Manifest, NameDefaultsToTheFileStem) {
 
 TEST(Manifest, BrokenManifestsGiveOneClearError) {
   Scratch s;
-  EXPECT_EQ(manifest_error(s, "{\"walkers\": [").message, "not valid JSON");
+  EXPECT_EQ(manifest_error(s, "{\"walkers\": [").message.rfind("not valid JSON", 0), 0u);
   EXPECT_EQ(manifest_error(s, "[1, 2]").where, "");
   EXPECT_EQ(manifest_error(s, "{}").where, "key walkers");
   EXPECT_EQ(manifest_error(s, R"({"walkers": []})").where, "key walkers");
@@ -97,7 +97,7 @@ TEST(Manifest, BrokenManifestsGiveOneClearError) {
   EXPECT_EQ(manifest_error(s, R"({"mocap_root": [], "walkers": [{"id": "A", "file": "a.bvh"}]})").where, "key mocap_root");
   auto missing = load_manifest((s.dir / "absent.json").string());
   ASSERT_FALSE(missing.ok());
-  EXPECT_EQ(missing.error().message, "cannot open manifest");
+  EXPECT_EQ(missing.error().message, "no such manifest");
 }
 
 TEST(Bake, MissingBvhFileNamesTheManifestEntry) {

@@ -2,6 +2,7 @@
 // of a tiny file, options (frame range, units, Z up) and every malformed case
 // giving "<file>:line N: problem".
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <filesystem>
@@ -254,7 +255,47 @@ TEST(BvhImport, MalformedFilesNameFileLineAndProblem) {
 TEST(BvhImport, MissingFileIsAnErrorNamingIt) {
   auto r = plm::import_bvh("no/such/file.bvh");
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().to_string(), "no/such/file.bvh: cannot open file");
+  EXPECT_EQ(r.error().to_string(), "no/such/file.bvh: no such BVH file");
+}
+
+// A directory, FIFO, device or symbolic-link loop once read as "no such BVH file" or ended in
+// "internal error" (a filesystem exception); a FIFO or /dev/zero would block or fill memory.
+TEST(BvhImport, NonRegularFilesAreNamedForWhatTheyAre) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "plm_bvh_non_regular";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "takes.bvh");
+  fs::create_symlink("loop_b", dir / "loop_a");
+  fs::create_symlink("loop_a", dir / "loop_b");
+  fs::create_symlink("gone.bvh", dir / "dangling.bvh");
+  const std::string fifo = (dir / "pipe.bvh").string();
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const std::pair<std::string, std::string> cases[] = {
+      {(dir / "takes.bvh").string(), "a directory, expected a BVH file"},
+      {fifo, "a FIFO (named pipe), expected a BVH file"},
+      {"/dev/zero", "a character device, expected a BVH file"},
+      {(dir / "loop_a").string(), "symbolic-link loop (too many levels of symbolic links), expected a BVH file"},
+      {(dir / "dangling.bvh").string(), "dangling symbolic link to 'gone.bvh', expected a BVH file"},
+  };
+  for (const auto& [path, message] : cases) {
+    auto r = plm::import_bvh(path);
+    ASSERT_FALSE(r.ok()) << path;
+    EXPECT_EQ(r.error().to_string(), path + ": " + message);
+  }
+  fs::remove_all(dir);
+}
+
+// Joints without channels cost no text but a quaternion per frame each: bounded by the file size.
+TEST(BvhImport, ClipMemoryIsBoundedByTheFileSize) {
+  std::string text = "HIERARCHY\nROOT r\n{\n OFFSET 0 0 0\n CHANNELS 1 Xposition\n";
+  for (int j = 0; j < 9000; ++j) text += " JOINT j" + std::to_string(j) + "\n {\n  OFFSET 0 0 0\n }\n";
+  text += "}\nMOTION\nFrames: 400000\nFrame Time: 0.01\n";
+  for (int f = 0; f < 400000; ++f) text += "0\n";
+  // 400000 frames of 9001 joints would be 115 GB of quaternions from a 1.2 MB file.
+  auto r = plm::parse_bvh(text, "wide.bvh");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().to_string().find("more than 16 times the file's size"), std::string::npos) << r.error().to_string();
+  EXPECT_EQ(r.error().where.rfind("line ", 0), 0u);
 }
 
 }  // namespace

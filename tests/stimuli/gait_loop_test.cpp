@@ -240,6 +240,40 @@ TEST(SeamError, PerfectLoopNearZeroBrokenLoopLarge) {
   EXPECT_NEAR(seam_error(shifted), 1.0, 0.25);
 }
 
+// A one-frame jerk inside a loop passes the seam bound; largest_jump finds it and where it is.
+TEST(LoopJump, OneFrameJerkInsideTheLoopIsFound) {
+  WalkSpec w;
+  w.speed = 0;
+  w.duration_s = 1.1;
+  const Clip perfect = synthetic_walk(w);
+  const LoopJump smooth = largest_jump(perfect);
+  EXPECT_LT(smooth.ratio, 0.5);
+  EXPECT_GE(smooth.ratio, seam_error(perfect));
+  // The median step, to size the jerk in its units.
+  const auto P = global_positions(perfect);
+  std::vector<double> steps;
+  for (size_t f = 0; f + 1 < P.size(); ++f) {
+    double s = 0;
+    for (size_t k = 0; k < P[f].size(); ++k) s += (P[f + 1][k] - P[f][k]).norm();
+    steps.push_back(s / P[f].size());
+  }
+  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+  const double median = steps[steps.size() / 2];
+  Clip jerk = perfect;
+  jerk.frames[40].root_translation.x() += 3 * median;  // every joint 3 median steps aside, one frame
+  EXPECT_LT(seam_error(jerk), 0.5);                     // the seam is untouched
+  const LoopJump found = largest_jump(jerk);
+  // Into the frame: 3 steps across, minus the half step the neighbour predicts back: about 4.5.
+  EXPECT_NEAR(found.ratio, 4.5, 0.5);
+  EXPECT_GT(found.ratio, kJumpWarning);
+  EXPECT_TRUE(found.step == 39 || found.step == 40) << found.step;
+  // At the seam: the same jerk on frame 0 shows in both measures.
+  Clip at_seam = perfect;
+  at_seam.frames[0].root_translation.x() += 3 * median;
+  EXPECT_GT(largest_jump(at_seam).ratio, kJumpWarning);
+  EXPECT_NEAR(largest_jump(at_seam).ratio, seam_error(at_seam), 0.5);
+}
+
 TEST(GaitLoop, PicksSteadyStretchOfStartStopTake) {
   // T-pose frame, 1 s standing, ramp up, 4 cycles, ramp down, 1 s standing.
   WalkSpec w;

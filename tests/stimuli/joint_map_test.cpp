@@ -2,6 +2,7 @@
 // a lab's JSON map with errors naming the key.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -70,6 +71,57 @@ TEST(JointMap, UnknownNamesGiveAnErrorNamingTheFile) {
   EXPECT_NE(e.find("JSON joint map"), std::string::npos) << e;
 }
 
+// The cmu-mb names, optionally without some of them.
+std::vector<std::string> cmu_mb_without(const std::vector<std::string>& absent) {
+  std::vector<std::string> names;
+  for (const char* n : {"Hips", "Spine", "Spine1", "Neck", "Head", "LeftShoulder", "LeftArm", "LeftForeArm", "LeftHand",
+                        "RightShoulder", "RightArm", "RightForeArm", "RightHand", "LeftUpLeg", "LeftLeg", "LeftFoot",
+                        "LeftToeBase", "RightUpLeg", "RightLeg", "RightFoot", "RightToeBase"})
+    if (std::find(absent.begin(), absent.end(), n) == absent.end()) names.push_back(n);
+  return names;
+}
+
+// Detection was all-or-nothing: a rig without toes, a second spine joint or a neck needed a full map.
+TEST(JointMap, OptionalJointsMayBeAbsent) {
+  using namespace mannequin_joint;
+  const Skeleton s = named(cmu_mb_without({"LeftToeBase", "RightToeBase", "Spine1", "Neck", "LeftShoulder"}));
+  auto m = detect_joint_map(s, "rig.bvh");
+  ASSERT_TRUE(m.ok()) << m.error().to_string();
+  EXPECT_EQ(m->convention, "cmu-mb");
+  for (int j : {toe_l, toe_r, chest, neck, clavicle_l}) EXPECT_EQ(m->source[j], -1) << j;
+  EXPECT_EQ(s.names[m->source[thigh_l]], "LeftUpLeg");
+  EXPECT_EQ(s.names[m->source[clavicle_r]], "RightShoulder");
+  EXPECT_EQ(s.names[m->source[head]], "Head");
+  // An essential joint (a hand, a leg) still has to be there, and the message names it.
+  auto no_hand = detect_joint_map(named(cmu_mb_without({"LeftHand", "LeftToeBase"})), "rig.bvh");
+  ASSERT_FALSE(no_hand.ok());
+  EXPECT_NE(no_hand.error().message.find("closest is cmu-mb (missing LeftHand)"), std::string::npos)
+      << no_hand.error().to_string();
+}
+
+// A full match wins over a partial one of another convention.
+TEST(JointMap, TheConventionFindingMostJointsWins) {
+  std::vector<std::string> names = cmu_mb_without({});
+  auto m = detect_joint_map(named(names), "rig.bvh");
+  ASSERT_TRUE(m.ok());
+  EXPECT_EQ(m->convention, "cmu-mb");
+  for (int j = 0; j < mannequin_joint::count; ++j) EXPECT_GE(m->source[j], 0) << j;
+}
+
+// Names from the file are quoted with control bytes and invalid UTF-8 escaped, as the BVH importer does.
+TEST(JointMap, MessagesEscapeNonPrintableBytes) {
+  auto d = detect_joint_map(named({"ro\x01ot", "a\xff", "b"}), "odd.bvh");
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message.find("joint names (ro\\x01ot, a\\xff, b)"), std::string::npos) << d.error().message;
+  const Skeleton s = named({"R", "LT", "LK", "LA", "RT", "RK", "RA"});
+  auto k = parse_joint_map("{\"pel\\u001bvis\": \"R\"}", "lab.json", s);
+  ASSERT_FALSE(k.ok());
+  EXPECT_EQ(k.error().where, "key pel\\x1bvis");
+  auto v = parse_joint_map("{\"pelvis\": \"Hi\\u0007ps\"}", "lab.json", s);
+  ASSERT_FALSE(v.ok());
+  EXPECT_EQ(v.error().message, "source joint 'Hi\\x07ps' is not in the skeleton");
+}
+
 TEST(JointMap, JsonMapAndItsErrors) {
   const Skeleton s = named({"R", "LT", "LK", "LA", "RT", "RK", "RA"});
   const std::string good = R"({"pelvis":"R","thigh_l":"LT","calf_l":"LK","foot_l":"LA","thigh_r":"RT","calf_r":"RK","foot_r":"RA","toe_l":null})";
@@ -95,7 +147,7 @@ TEST(JointMap, JsonMapAndItsErrors) {
   ASSERT_TRUE(f.ok()) << f.error().to_string();
   EXPECT_EQ(f->source[mannequin_joint::foot_l], 3);
   std::filesystem::remove(path);
-  EXPECT_EQ(load_joint_map("no/such.json", s).error().to_string(), "no/such.json: cannot open file");
+  EXPECT_EQ(load_joint_map("no/such.json", s).error().to_string(), "no/such.json: no such joint map file");
 }
 
 }  // namespace
