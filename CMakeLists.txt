@@ -37,6 +37,36 @@ if(PLM_BUILD_GUI)
   pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
   pkg_check_modules(X11 REQUIRED IMPORTED_TARGET x11)  # the render thread's own X connection
 endif()
+# Figures (plot/): cairo draws PDF and PNG, fontconfig finds DejaVu Sans.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PLM_CAIRO REQUIRED cairo fontconfig)
+
+# The git revision the build comes from, for the provenance of every output
+# ("unknown" outside a checkout, "-dirty" when files were changed). CMake
+# re-runs when HEAD moves, so a commit updates the recorded revision.
+set(PLM_GIT_REVISION "unknown")
+find_package(Git QUIET)
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+    OUTPUT_VARIABLE plm_rev OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE plm_rev_rc ERROR_QUIET)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --git-dir WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+    OUTPUT_VARIABLE plm_git_dir OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(plm_rev_rc EQUAL 0 AND plm_rev)
+    set(PLM_GIT_REVISION "${plm_rev}")
+    execute_process(COMMAND ${GIT_EXECUTABLE} diff --quiet HEAD -- WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+      RESULT_VARIABLE plm_dirty ERROR_QUIET)
+    if(NOT plm_dirty EQUAL 0)
+      string(APPEND PLM_GIT_REVISION "-dirty")
+    endif()
+    get_filename_component(plm_git_dir "${plm_git_dir}" ABSOLUTE BASE_DIR ${CMAKE_SOURCE_DIR})
+    if(EXISTS "${plm_git_dir}/HEAD")
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${plm_git_dir}/HEAD")
+    endif()
+    if(EXISTS "${plm_git_dir}/logs/HEAD")
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${plm_git_dir}/logs/HEAD")
+    endif()
+  endif()
+endif()
 
 # Version string recorded in session databases and metric files.
 configure_file(cmake/version.h.in ${CMAKE_BINARY_DIR}/generated/plm/version.h @ONLY)
@@ -45,7 +75,7 @@ target_include_directories(plm_version INTERFACE $<BUILD_INTERFACE:${CMAKE_BINAR
 
 # One library per top-level folder; headers sit beside sources and are
 # included as "stimuli/clip.h", "metric/metric.h", ...
-foreach(dir stimuli schema metric analysis experiment)
+foreach(dir stimuli plot schema metric analysis experiment)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
@@ -61,7 +91,7 @@ endif()
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(PLM_INSTALL_TARGETS plm_version)
-foreach(lib plm_stimuli plm_metric)
+foreach(lib plm_stimuli plm_plot plm_metric)
   if(TARGET ${lib})
     list(APPEND PLM_INSTALL_TARGETS ${lib})
   endif()

@@ -6,9 +6,8 @@ list(REMOVE_ITEM PLM_ANALYSIS_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 
 add_library(plm_analysis ${PLM_ANALYSIS_SOURCES})
 target_include_directories(plm_analysis PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}>)
-target_include_directories(plm_analysis PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(plm_analysis
-  PUBLIC plm_schema plm_stimuli Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC plm_schema plm_stimuli plm_plot Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE plm_version Threads::Threads)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)

@@ -2,164 +2,134 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-
-#include "stimuli/png.h"
+#include <map>
 
 namespace plm::analysis {
 namespace {
 
-const Rgb kWhite{255, 255, 255}, kBlack{20, 20, 20}, kGrey{150, 150, 150}, kLight{225, 225, 225};
-const Rgb kGreen{0, 170, 60}, kBlue{40, 90, 200}, kRed{210, 50, 50};
-const Rgb kCluster[2] = {kBlue, kRed};
+std::vector<std::string> in_order(const std::vector<std::string>& ids, const std::vector<int>& order) {
+  std::vector<std::string> out;
+  for (int i : order) out.push_back(ids[i]);
+  return out;
+}
 
-void centred_text(Image& im, int cx, int y, const std::string& s, Rgb c, int scale = 1) {
-  draw_text(im, cx - text_width(s, scale) / 2, y, s, c, scale);
+// The dashed green threshold between ranks after_rank and after_rank + 1.
+plot::RefLine threshold(plot::RefLine::Kind kind, int after_rank, const std::string& legend) {
+  return {kind, after_rank + 0.5, {plot::kGreen, 1.6, 4}, legend};
 }
 
 }  // namespace
 
-Image heatmap_figure(const Eigen::MatrixXd& D, const std::vector<std::string>& ids,
-                     const std::vector<int>& order, int after_rank) {
+plot::Chart heatmap_figure(const Eigen::MatrixXd& D, const std::vector<std::string>& ids,
+                           const std::vector<int>& order, int after_rank) {
   const int n = static_cast<int>(order.size());
-  const int cell = std::clamp(640 / std::max(1, n), 8, 40);
-  // Labels at double size when the cells leave room for them.
-  const int ls = cell >= 20 ? 2 : 1;
-  int label_w = 0;
-  for (const auto& id : ids) label_w = std::max(label_w, text_width(id, ls));
-  const int left = label_w + 16, top = 40 + label_w + 10, bar = 24;
-  const int W = left + n * cell + 40 + bar + 50, H = top + n * cell + 40;
-  Image im = make_image(W, H, kWhite);
-  draw_text(im, left, 10, "Perceptual difference D in first-component order (dark = similar)", kBlack, 2);
+  plot::Chart c;
+  c.title = "Perceptual difference D in first-component order";
+  c.x = {.label = "walker (first-component order)", .categories = in_order(ids, order), .vertical_labels = true};
+  c.y = {.label = "walker (first-component order)", .categories = in_order(ids, order), .reversed = true};
+  plot::CellGrid g{n, n, {}, 0.0, 1.0};
   for (int r = 0; r < n; ++r)
-    for (int c = 0; c < n; ++c) {
-      const double d = D(order[r], order[c]);
-      const int x = left + c * cell, y = top + r * cell;
-      if (d == d) {
-        fill_rect(im, x, y, x + cell, y + cell, plm::colormap(d));
-      } else {
-        // Missing: never shown together; grey with a cross, not a colour of the scale.
-        fill_rect(im, x, y, x + cell, y + cell, kLight);
-        draw_line(im, x + 2, y + 2, x + cell - 3, y + cell - 3, kGrey);
-        draw_line(im, x + cell - 3, y + 2, x + 2, y + cell - 3, kGrey);
-      }
-    }
-  for (int r = 0; r < n; ++r) {
-    const std::string& s = ids[order[r]];
-    draw_text(im, left - 6 - text_width(s, ls), top + r * cell + cell / 2 - 4 * ls, s, kBlack, ls);
-    draw_text_vertical(im, left + r * cell + cell / 2 - 4 * ls, top - 6, s, kBlack, ls);
-  }
+    for (int col = 0; col < n; ++col) g.values.push_back(D(order[r], order[col]));
+  c.grid = g;
+  c.colour_bar = plot::ColourBar{"D = 1 - chosen/shown (dark = similar)", ""};
   if (after_rank >= 0 && after_rank + 1 < n) {
-    // The cluster threshold: between ranks after_rank and after_rank + 1, both axes.
-    const double p = (after_rank + 1) * cell;
-    draw_line(im, left + p, top - 2, left + p, top + n * cell + 2, kGreen, 3, 8);
-    draw_line(im, left - 2, top + p, left + n * cell + 2, top + p, kGreen, 3, 8);
+    c.refs.push_back(threshold(plot::RefLine::vertical, after_rank, ""));
+    c.refs.push_back(threshold(plot::RefLine::horizontal, after_rank, ""));
   }
-  // Colour bar: 0 (similar) at the bottom, 1 (different) at the top.
-  const int bx = left + n * cell + 30, bh = n * cell;
-  for (int y = 0; y < bh; ++y) fill_rect(im, bx, top + y, bx + bar, top + y + 1, plm::colormap(1.0 - double(y) / (bh - 1)));
-  draw_text(im, bx + bar + 4, top, "1", kBlack, 2);
-  draw_text(im, bx + bar + 4, top + bh - 14, "0", kBlack, 2);
-  draw_text(im, bx - 4, top + bh + 10, "D", kBlack, 2);
-  return im;
+  c.width = 560, c.height = 520;
+  return c;
 }
 
-Image membership_figure(const Eigen::MatrixXd& M, const std::vector<std::string>& ids,
-                        const std::vector<int>& order, int after_rank, const std::vector<std::string>& names) {
+plot::Chart membership_figure(const Eigen::MatrixXd& M, const std::vector<std::string>& ids,
+                              const std::vector<int>& order, int after_rank, const std::vector<std::string>& names) {
   const int n = static_cast<int>(order.size());
-  const int left = 70, top = 50, pw = std::max(400, n * 36), ph = 300;
-  Image im = make_image(left + pw + 30, top + ph + 90, kWhite);
-  draw_text(im, left, 10, "Cluster membership (fuzzy, m = 2) along the first principal component", kBlack, 2);
-  for (int g = 0; g <= 4; ++g) {
-    const int y = top + ph - g * ph / 4;
-    draw_line(im, left, y, left + pw, y, kLight);
-    const std::string t = std::to_string(g * 25) + "%";
-    draw_text(im, left - 8 - text_width(t, 2), y - 7, t, kBlack, 2);
-  }
-  auto px = [&](int r) { return left + (r + 0.5) * pw / std::max(1, n); };
-  auto py = [&](double u) { return top + ph - u * ph; };
-  if (after_rank >= 0 && after_rank + 1 < n) {
-    const double x = 0.5 * (px(after_rank) + px(after_rank + 1));
-    draw_line(im, x, top, x, top + ph, kGreen, 3);
-  }
-  int legend_x = left + 10;
+  plot::Chart c;
+  c.title = "Fuzzy cluster membership (m = 2) along the first principal component";
+  c.x = {.label = "walker (first-component order)", .categories = in_order(ids, order), .vertical_labels = n > 12};
+  c.y = {.label = "membership", .unit = "share", .lo = 0.0, .hi = 1.0};
   for (int k = 0; k < std::min<int>(2, static_cast<int>(M.cols())); ++k) {
-    for (int r = 0; r + 1 < n; ++r)
-      draw_line(im, px(r), py(M(order[r], k)), px(r + 1), py(M(order[r + 1], k)), kCluster[k], 2);
-    for (int r = 0; r < n; ++r) fill_disc(im, px(r), py(M(order[r], k)), 4, kCluster[k]);
-    const std::string name = k < static_cast<int>(names.size()) ? names[k] : "cluster " + std::to_string(k + 1);
-    // Legend entries side by side, each as wide as its text.
-    const std::string entry = "\"" + name + "\" membership";
-    fill_rect(im, legend_x, top + ph + 62, legend_x + 14, top + ph + 72, kCluster[k]);
-    draw_text(im, legend_x + 20, top + ph + 60, entry, kBlack, 2);
-    legend_x += 20 + text_width(entry, 2) + 30;
+    plot::Line l;
+    for (int r = 0; r < n; ++r) l.x.push_back(r), l.y.push_back(M(order[r], k));
+    l.stroke = {plot::palette(k), 1.6, 0};
+    l.markers = true;
+    l.legend = "\"" + (k < static_cast<int>(names.size()) ? names[k] : "cluster " + std::to_string(k + 1)) + "\"";
+    c.lines.push_back(l);
   }
-  draw_line(im, left, top + ph, left + pw, top + ph, kBlack);
-  draw_line(im, left, top, left, top + ph, kBlack);
-  for (int r = 0; r < n; ++r)
-    centred_text(im, static_cast<int>(px(r)), top + ph + 8 + (r % 2) * 16, ids[order[r]], kBlack, pw / std::max(1, n) >= 30 ? 2 : 1);
-  return im;
+  c.refs.push_back({plot::RefLine::horizontal, 0.5, {plot::kLightGrey, 0.8, 0}, ""});
+  if (after_rank >= 0 && after_rank + 1 < n) c.refs.push_back(threshold(plot::RefLine::vertical, after_rank, "dividing line"));
+  c.width = std::max(480, 26 * n + 200), c.height = 320;
+  return c;
 }
 
-Image mds_figure(const Eigen::MatrixXd& X, const std::vector<std::string>& ids, const std::vector<int>& clusters,
-                 const std::vector<std::string>& labels) {
-  const int n = static_cast<int>(X.rows());
-  const int S = 560, pad = 60;
-  Image im = make_image(S + 2 * pad, S + 2 * pad, kWhite);
-  draw_text(im, pad, 10, "Classical MDS map (2-D)", kBlack, 2);
-  double lo = 0, hi = 0;
-  for (int i = 0; i < n; ++i)
-    for (int c = 0; c < 2; ++c) lo = std::min(lo, X(i, c)), hi = std::max(hi, X(i, c));
-  const double span = std::max(1e-9, hi - lo);
-  // One scale for both axes so distances on the map are not distorted.
-  auto sx = [&](double v) { return pad + (v - lo) / span * S; };
-  auto sy = [&](double v) { return pad + S - (v - lo) / span * S; };
-  fill_rect(im, pad, pad, pad + S + 1, pad + 1, kLight);
-  fill_rect(im, pad, pad + S, pad + S + 1, pad + S + 1, kLight);
-  fill_rect(im, pad, pad, pad + 1, pad + S + 1, kLight);
-  fill_rect(im, pad + S, pad, pad + S + 1, pad + S + 1, kLight);
-  draw_line(im, sx(0), pad, sx(0), pad + S, kLight);
-  draw_line(im, pad, sy(0), pad + S, sy(0), kLight);
-  for (int i = 0; i < n; ++i) {
-    const Rgb c = i < static_cast<int>(clusters.size()) && clusters[i] >= 0 && clusters[i] < 2 ? kCluster[clusters[i]] : kGrey;
-    fill_disc(im, sx(X(i, 0)), sy(X(i, 1)), 6, c);
-    std::string s = ids[i];
-    if (i < static_cast<int>(labels.size()) && !labels[i].empty()) s += " (" + labels[i] + ")";
-    draw_text(im, static_cast<int>(sx(X(i, 0))) + 9, static_cast<int>(sy(X(i, 1))) - 5, s, kBlack);
+plot::Chart mds_figure(const Eigen::MatrixXd& X, const std::vector<std::string>& ids, const std::vector<int>& clusters,
+                       const std::vector<std::string>& labels) {
+  plot::Chart c;
+  c.title = "Classical MDS map of D (2-D)";
+  c.x = {.label = "MDS dimension 1", .unit = "D"};
+  c.y = {.label = "MDS dimension 2", .unit = "D"};
+  c.equal_aspect = true;
+  // One series per (label, cluster): colour says the label, the marker the cluster.
+  std::map<std::string, int> label_index;
+  for (const auto& l : labels) label_index.emplace(l.empty() ? "no label" : l, 0);
+  int k = 0;
+  for (auto& [l, i] : label_index) i = k++;
+  std::map<std::pair<std::string, int>, plot::Points> series;
+  for (int i = 0; i < X.rows(); ++i) {
+    const std::string l = i < static_cast<int>(labels.size()) && !labels[i].empty() ? labels[i] : "no label";
+    const int cl = i < static_cast<int>(clusters.size()) ? clusters[i] : -1;
+    plot::Points& p = series[{l, cl}];
+    p.colour = plot::palette(label_index[l]);
+    p.marker = cl == 1 ? plot::Marker::square : plot::Marker::circle;
+    p.legend = l + ", cluster " + std::to_string(cl);
+    p.x.push_back(X(i, 0)), p.y.push_back(X(i, 1)), p.labels.push_back(ids[i]);
   }
-  draw_text(im, pad, pad + S + 20, "colour = k-means cluster; text = walker id (label)", kBlack);
-  return im;
+  for (auto& [key, p] : series) c.points.push_back(p);
+  c.width = 560, c.height = 440;
+  return c;
 }
 
-Image rt_histogram_figure(const std::vector<double>& rts) {
-  const int left = 60, top = 50, pw = 600, ph = 260;
-  Image im = make_image(left + pw + 30, top + ph + 60, kWhite);
-  draw_text(im, left, 10, "Response times of counted trials (second click, seconds)", kBlack, 2);
+plot::Chart rt_histogram_figure(const std::vector<double>& rts) {
+  plot::Chart c;
+  c.title = "Response times of the counted trials (second click)";
+  c.x = {.label = "response time", .unit = "s", .include_zero = true};
+  c.y = {.label = "count", .unit = "trials", .include_zero = true, .integer = true};
   double mx = 1.0;
   for (double r : rts) mx = std::max(mx, r);
   // About 40 bins over [0, max], at least 50 ms wide.
   const double bin = std::max(0.05, mx / 40);
   const int nb = std::max(1, static_cast<int>(std::ceil(mx / bin)) + 1);
-  std::vector<int> h(nb, 0);
+  std::vector<double> h(nb, 0);
   for (double r : rts) ++h[std::clamp(static_cast<int>(r / bin), 0, nb - 1)];
-  const int hm = std::max(1, *std::max_element(h.begin(), h.end()));
-  const double bw = static_cast<double>(pw) / nb;
-  for (int b = 0; b < nb; ++b) {
-    const int y = top + ph - static_cast<int>(static_cast<double>(h[b]) / hm * ph);
-    fill_rect(im, left + static_cast<int>(b * bw) + 1, y, left + static_cast<int>((b + 1) * bw), top + ph, kBlue);
-  }
-  draw_line(im, left, top + ph, left + pw, top + ph, kBlack);
-  draw_line(im, left, top, left, top + ph, kBlack);
-  const int step = std::max(1, static_cast<int>(std::ceil(mx / 10)));
-  for (int s = 0; s <= static_cast<int>(mx); s += step) {
-    const int x = left + static_cast<int>(s / bin * bw);
-    draw_line(im, x, top + ph, x, top + ph + 5, kBlack);
-    centred_text(im, x, top + ph + 8, std::to_string(s) + " s", kBlack);
-  }
-  draw_text(im, left - 6 - text_width(std::to_string(hm)), top - 4, std::to_string(hm), kBlack);
-  draw_text(im, left - 20, top + ph - 4, "0", kBlack);
-  draw_text(im, left + pw / 2 - 60, top + ph + 28, "n = " + std::to_string(rts.size()) + " trials", kBlack);
-  return im;
+  plot::Bars b;
+  for (int i = 0; i < nb; ++i) b.x.push_back((i + 0.5) * bin), b.height.push_back(h[i]);
+  b.width = bin * 0.92;
+  b.colour = plot::palette(0);
+  c.bars.push_back(b);
+  c.notes.push_back("n = " + std::to_string(rts.size()) + " trials, bins of " + std::to_string(static_cast<int>(std::lround(bin * 1000))) + " ms");
+  c.width = 520, c.height = 300;
+  return c;
+}
+
+plot::Chart coverage_figure(const Eigen::MatrixXi& shown) {
+  std::map<int, int> pairs_by_count;
+  int missing = 0, total = 0;
+  for (int a = 0; a < shown.rows(); ++a)
+    for (int b = a + 1; b < shown.cols(); ++b) {
+      ++pairs_by_count[shown(a, b)], ++total;
+      missing += shown(a, b) == 0;
+    }
+  plot::Chart c;
+  c.title = "Pair coverage: how often each pair of walkers was shown";
+  c.x = {.label = "times a pair was shown", .unit = "trials", .include_zero = true, .integer = true};
+  c.y = {.label = "pairs", .include_zero = true, .integer = true};
+  plot::Bars b;
+  for (const auto& [count, pairs] : pairs_by_count) b.x.push_back(count), b.height.push_back(pairs);
+  b.width = 0.8;
+  b.colour = plot::palette(2);
+  c.bars.push_back(b);
+  c.notes.push_back(std::to_string(total) + " pairs, " + std::to_string(missing) + " never shown (missing)");
+  c.width = 520, c.height = 300;
+  return c;
 }
 
 }  // namespace plm::analysis

@@ -16,6 +16,12 @@ std::string fmt(double v) {
   return b;
 }
 
+std::string join(const std::vector<std::string>& v) {
+  std::string out;
+  for (const auto& x : v) out += (out.empty() ? "" : ", ") + x;
+  return out;
+}
+
 }  // namespace
 
 Result<Selection> select_trials(const Study& study, const InclusionOptions& opt) {
@@ -32,6 +38,12 @@ Result<Selection> select_trials(const Study& study, const InclusionOptions& opt)
       sel.exclusions.push_back({e.info.uuid, p, e.file,
                                 std::string("session ") + schema::to_string(e.info.status) +
                                     " (not completed; --include-incomplete counts it)"});
+      continue;
+    }
+    if (e.info.responders.size() > 1 && !opt.include_mixed) {
+      sel.exclusions.push_back({e.info.uuid, p, e.file, "answered by more than one responder (" +
+                                                            join(e.info.responders) +
+                                                            "; --include-mixed counts it)"});
       continue;
     }
     if (std::find(opt.exclude.begin(), opt.exclude.end(), p) != opt.exclude.end()) {

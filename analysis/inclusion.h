@@ -1,7 +1,8 @@
 #pragma once
 // Which data counts: answered, non-practice attempts of completed sessions (or
-// also of aborted/crashed ones), minus excluded participants, by name or by
-// criteria, each exclusion with its reason.
+// also of aborted/crashed ones) answered by one responder (a person's session
+// resumed with a simulated observer is left out unless asked for), minus
+// excluded participants, by name or by criteria, each exclusion with its reason.
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@ namespace plm::analysis {
 
 struct InclusionOptions {
   bool include_incomplete = false;            // also answered trials of running/aborted/crashed sessions
+  bool include_mixed = false;                 // also sessions answered by more than one responder (attempt.responder)
   std::vector<std::string> exclude;           // participant ids
   std::optional<double> max_median_rt_s;      // exclude a participant whose median RT exceeds this, seconds
   std::optional<double> max_timeout_share;    // exclude a participant whose timeouts / attempts exceeds this

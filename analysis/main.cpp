@@ -24,6 +24,7 @@
 #include "analysis/study_analysis.h"
 #include "analysis/trial_export.h"
 #include "plm/version.h"
+#include "schema/command_line.h"
 
 namespace pa = plm::analysis;
 
@@ -48,11 +49,9 @@ CLI::Validator whole_number(unsigned long long lo, unsigned long long hi) {
   const std::string range = std::to_string(lo) + " to " + std::to_string(hi);
   return CLI::Validator(
       [lo, hi, range](std::string& in) -> std::string {
-        const bool digits = !in.empty() && std::all_of(in.begin(), in.end(), [](unsigned char c) { return std::isdigit(c); });
-        errno = 0;
-        const unsigned long long v = digits ? std::strtoull(in.c_str(), nullptr, 10) : 0;
-        if (!digits || errno == ERANGE || v < lo || v > hi) return "'" + in + "' is not a whole number from " + range;
-        in = std::to_string(v);
+        const auto v = plm::cli::parse_whole_number(in, lo, hi);
+        if (!v) return "'" + in + "' is not a whole number from " + range;
+        in = std::to_string(*v);
         return "";
       },
       "in " + range);
@@ -72,23 +71,6 @@ CLI::Validator finite_number(double lo, double hi, bool lo_included, const std::
       what);
 }
 
-// Levenshtein distance, for "did you mean".
-size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diag = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t up = row[j];
-      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) == b[j - 1];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (same ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
 // A first word that is no option, names no file or folder and does not look
 // like a path is a mistyped command, not a missing session: the line for it.
 std::optional<std::string> unknown_command(const std::string& word) {
@@ -96,10 +78,7 @@ std::optional<std::string> unknown_command(const std::string& word) {
   if (word.empty() || word[0] == '-' || word.find_first_of("/.") != std::string::npos ||
       std::filesystem::exists(word, ec))
     return std::nullopt;
-  std::string best;
-  size_t best_d = 3;  // suggest only within two edits
-  for (const auto& c : kCommands)
-    if (const size_t dist = edit_distance(word, c); dist < best_d) best = c, best_d = dist;
+  const std::string best = plm::cli::closest_name(word, kCommands);
   std::string line = "plm-analyze: unknown command '" + word + "'";
   if (!best.empty()) return line + " (did you mean '" + best + "'?)";
   return line + " and no such session file or folder (commands: export, merge; see --help)";
@@ -170,6 +149,8 @@ int run_analyze(int argc, char** argv) {
   app.add_option("sessions", inputs, "session databases (*.sqlite) and folders of them");
   app.add_option("--out", out, "output folder")->required();
   app.add_flag("--include-incomplete", inc.include_incomplete, "also count answered trials of aborted/crashed sessions");
+  app.add_flag("--include-mixed", inc.include_mixed,
+               "also count sessions answered by more than one responder (a person's session resumed with --simulate)");
   app.add_option("--exclude", inc.exclude, "leave out a participant (repeatable)")->allow_extra_args(false);
   app.add_option("--max-median-rt", max_rt, "exclude participants whose median response time exceeds S seconds")
       ->check(finite_number(0, 1e9, false, "a number of seconds above 0"))
@@ -202,7 +183,8 @@ int run_analyze(int argc, char** argv) {
   for (const auto& w : study->walkers) labels.push_back(w.label);
   const pa::StudyAnalysis a = pa::analyse(static_cast<int>(study->walkers.size()),
                                           static_cast<int>(sel->participants.size()), sel->choices, labels, opt);
-  const pa::AnalysedStudy s{*study, *sel, a, inc, opt};
+  const plm::plot::Provenance prov = pa::study_provenance(*study, opt, argc, argv);
+  const pa::AnalysedStudy s{*study, *sel, a, inc, opt, &prov};
   if (auto w = pa::write_outputs(out, s); !w) return fail(w.error());
   std::printf("%zu sessions, %zu participants, %zu trials, %zu walkers (%zu sessions excluded)\n", sel->sessions.size(),
               sel->participants.size(), sel->choices.size(), study->walkers.size(), sel->exclusions.size());
@@ -221,13 +203,11 @@ int run_analyze(int argc, char** argv) {
     for (int i : a.agreement.misplaced) std::printf(" %s", study->walkers[i].id.c_str());
     std::printf("%s\n", a.agreement.misplaced.empty() ? " none" : "");
   }
-  std::printf("wrote %s/{matrix.json,difference.csv,shown.csv,chosen.csv,summary.json,report.html,*.png}\n", out.c_str());
+  std::printf("wrote %s/{matrix.json,difference.csv,shown.csv,chosen.csv,summary.json,report.html,*.svg,*.pdf,*.png}\n", out.c_str());
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   const std::string first = argc > 1 ? argv[1] : "";
   // Subcommands by their first word; everything else is the analysis.
   if (first == "export") return run_export(argc - 1, argv + 1);
@@ -237,4 +217,19 @@ int main(int argc, char** argv) {
     return 2;
   }
   return run_analyze(argc, argv);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Bad input is reported where it is read (exit 2); anything that escapes is
+  // a bug: still one line and exit 1, never an abort.
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "plm-analyze: internal error: " << e.what() << "\n";
+  } catch (...) {
+    std::cerr << "plm-analyze: internal error\n";
+  }
+  return 1;
 }

@@ -5,14 +5,19 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
 #include "analysis/figures.h"
 #include "plm/version.h"
+#include "plot/html.h"
 
 namespace plm::analysis {
 namespace {
 
 using nlohmann::json;
+using plot::fmt;
+
+std::string esc(const std::string& s) { return plot::html_escape(s); }
 
 // NaN (missing, undefined) becomes JSON null, never a number.
 json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
@@ -56,25 +61,6 @@ std::vector<std::string> cluster_names(const StudyAnalysis& a) {
   return {"cluster 1", "cluster 2"};
 }
 
-std::string fmt(double v, const char* f = "%.3f") {
-  if (!std::isfinite(v)) return "n/a";
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
-
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
-  }
-  return o;
-}
-
 // The observed fraction, then what random answers on the same trials give, then
 // what that means: on saturated data the fraction alone cannot fail.
 std::string triangle_sentence(const StudyAnalysis& a) {
@@ -106,18 +92,12 @@ Status write_file(const std::filesystem::path& p, const std::string& bytes) {
 
 }  // namespace
 
-std::string base64(const std::vector<unsigned char>& in) {
-  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((in.size() + 2) / 3 * 4);
-  for (size_t i = 0; i < in.size(); i += 3) {
-    const unsigned v = in[i] << 16 | (i + 1 < in.size() ? in[i + 1] << 8 : 0) | (i + 2 < in.size() ? in[i + 2] : 0);
-    out += t[v >> 18 & 63];
-    out += t[v >> 12 & 63];
-    out += i + 1 < in.size() ? t[v >> 6 & 63] : '=';
-    out += i + 2 < in.size() ? t[v & 63] : '=';
-  }
-  return out;
+plot::Provenance study_provenance(const Study& st, const AnalysisOptions& o, int argc, const char* const* argv) {
+  plot::Provenance p = plot::make_provenance("plm-analyze", argc, argv);
+  for (const auto& f : st.files) plot::add_input(p, f);
+  p.seeds = {{"seed", o.seed}, {"kmeans", o.seed}, {"split_half", o.seed + 1}, {"bootstrap", o.seed + 2},
+             {"triangle_null", o.seed + 3}};
+  return p;
 }
 
 json matrix_json(const AnalysedStudy& s) {
@@ -155,6 +135,7 @@ json matrix_json(const AnalysedStudy& s) {
   j["reliability"] = {{"split_half", num(a.split_half.available ? a.split_half.r : NAN)},
                       {"spearman_brown", num(a.split_half.available ? a.split_half.spearman_brown : NAN)}};
   j["software_version"] = plm::kVersion;
+  if (s.provenance) j["provenance"] = plot::to_json(*s.provenance);
   return j;
 }
 
@@ -165,6 +146,8 @@ json summary_json(const AnalysedStudy& s) {
   const std::vector<std::string> ids = walker_ids(st);
   json j;
   j["software_version"] = plm::kVersion;
+  if (s.provenance) j["provenance"] = plot::to_json(*s.provenance);
+  j["methods"] = methods_text(s);
   j["inputs"] = st.files;
   j["warnings"] = st.warnings;
   j["stimulus_set"] = {{"name", st.stimulus_set_name}, {"hash", st.stimulus_set_hash}};
@@ -281,7 +264,7 @@ std::string matrix_csv(const std::vector<std::string>& ids, const Eigen::MatrixX
   return s;
 }
 
-std::string report_html(const AnalysedStudy& s, const std::vector<std::vector<unsigned char>>& png) {
+std::string report_html(const AnalysedStudy& s, const std::vector<ReportFigure>& figures) {
   const Study& st = s.study;
   const Selection& sel = s.selection;
   const StudyAnalysis& a = s.analysis;
@@ -301,8 +284,11 @@ std::string report_html(const AnalysedStudy& s, const std::vector<std::vector<un
   kv("participants", std::to_string(sel.participants.size()));
   kv("answered trials counted", std::to_string(sel.choices.size()));
   kv("walkers", std::to_string(ids.size()));
-  kv("software", esc(plm::kVersion));
+  kv("software", esc(std::string("plm-analyze ") + plm::kVersion + " (git " + plm::kGitRevision + ")"));
   h += "</table>\n";
+  h += "<h2>Methods</h2>\n<p id=\"methods\">" + esc(methods_text(s)) +
+       "</p><p style=\"font-size:12px;color:#555\">Generated from the data; edit freely. The same text is in "
+       "summary.json under \"methods\".</p>\n";
   for (const auto& w : st.warnings) h += "<p class=\"warn\">warning: " + esc(w) + "</p>\n";
 
   h += "<h2>Inputs and exclusions</h2>\n<p>" + std::to_string(st.files.size()) + " database file(s) read";
@@ -359,13 +345,14 @@ std::string report_html(const AnalysedStudy& s, const std::vector<std::vector<un
     h += "</table>\n";
   }
 
-  const char* caps[4] = {"Difference matrix in first-component order (dark = similar); dashed green: the cluster threshold.",
-                         "Fuzzy cluster memberships along the first principal component; green: the dividing line.",
-                         "Classical MDS map.", "Response times."};
   h += "<h2>Figures</h2>\n<div class=\"grid\">";
-  for (size_t i = 0; i < png.size() && i < 4; ++i)
-    h += "<figure><img alt=\"figure " + std::to_string(i + 1) + "\" src=\"data:image/png;base64," + base64(png[i]) +
-         "\"><figcaption>" + caps[i] + "</figcaption></figure>\n";
+  for (size_t i = 0; i < figures.size(); ++i) {
+    const ReportFigure& f = figures[i];
+    h += "<figure id=\"fig-" + esc(f.stem) + "\"><img width=\"" + std::to_string(static_cast<int>(f.width)) + "\" alt=\"" + esc(f.caption) + "\" src=\"data:image/png;base64," +
+         plot::base64(f.png) + "\"><figcaption><b>Figure " + std::to_string(i + 1) + ".</b> " + esc(f.caption) +
+         " <span class=\"files\">(" + esc(f.stem) + ".svg, " + esc(f.stem) + ".pdf, " + esc(f.stem) +
+         ".png)</span></figcaption></figure>\n";
+  }
   h += "</div>\n";
 
   h += "<h2>Participants</h2>\n<table><tr><th>participant</th><th>sessions</th><th>answered</th><th>timeouts</th>"
@@ -383,9 +370,80 @@ std::string report_html(const AnalysedStudy& s, const std::vector<std::vector<un
          "</td><td class=\"num\">" + cor + "</td><td>" + esc(p.excluded) + "</td></tr>";
   }
   h += "</table>\n<p>Chance for &ldquo;chose the rest's closest pair&rdquo; is 1 in 6 (17 %).</p>\n";
+  if (s.provenance) h += plot::provenance_html(*s.provenance);
   h += "<p style=\"color:#777;font-size:12px\">Written by plm-analyze " + esc(plm::kVersion) +
-       ". matrix.json, summary.json and the CSV files sit beside this report.</p>\n</body></html>\n";
+       ". matrix.json, summary.json, the CSV files and the figures as SVG, PDF and PNG sit beside this report.</p>\n"
+       "</body></html>\n";
   return h;
+}
+
+namespace {
+
+// The study's design, from the first counted session's configuration.
+struct Design {
+  int trials = 0;
+  double time_limit_s = 0;
+  std::string design;
+};
+
+Design study_design(const AnalysedStudy& s) {
+  Design d;
+  if (s.selection.sessions.empty()) return d;
+  const json c = json::parse(s.study.sessions[s.selection.sessions[0]].info.config_json, nullptr, false);
+  if (!c.is_object()) return d;
+  d.trials = c.value("trials", 0);
+  d.time_limit_s = c.value("time_limit_s", 0.0);
+  d.design = c.value("design", std::string());
+  return d;
+}
+
+std::string plural(size_t n, const std::string& one, const std::string& many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+}  // namespace
+
+std::string methods_text(const AnalysedStudy& s) {
+  const Study& st = s.study;
+  const Selection& sel = s.selection;
+  const StudyAnalysis& a = s.analysis;
+  const Design d = study_design(s);
+  std::string m = plural(sel.participants.size(), "participant", "participants") + " took part in " +
+                  plural(sel.sessions.size(), "counted session", "counted sessions") + " (" +
+                  plural(sel.exclusions.size(), "session", "sessions") + " excluded";
+  if (!sel.exclusions.empty()) {
+    std::string reasons;
+    for (size_t i = 0; i < sel.exclusions.size() && i < 3; ++i) reasons += (i ? "; " : "") + sel.exclusions[i].reason;
+    m += ": " + reasons + (sel.exclusions.size() > 3 ? "; ..." : "");
+  }
+  m += "). On each trial four of the " + std::to_string(st.walkers.size()) + " walkers of the stimulus set '" +
+       st.stimulus_set_name + "' walked in place in a 2x2 grid and the participant chose the two that walked most alike";
+  if (d.time_limit_s > 0) m += " within " + fmt(d.time_limit_s, "%g") + " s";
+  m += ".";
+  if (d.trials > 0) m += " Each session had " + std::to_string(d.trials) + " trials" + (d.design.empty() ? "" : " (" + d.design + " design)") + ".";
+  m += " " + std::to_string(sel.choices.size()) + " answered trials were counted; timeouts and practice trials were not. "
+       "The perceptual difference of two walkers is D = 1 - chosen/shown over the trials that showed them together (pairs "
+       "shown " + std::to_string(a.coverage.min_shown) + " to " + std::to_string(a.coverage.max_shown) + " times, median " +
+       fmt(a.coverage.median_shown, "%.1f") + "; " + std::to_string(a.coverage.missing) + " never shown). ";
+  m += fmt(100 * a.triangle.fraction, "%.1f") + " % of the triangle inequalities of D hold";
+  if (a.triangle_null.permutations > 0)
+    m += "; answering the same trials at random gives " + fmt(100 * a.triangle_null.fraction, "%.1f") + " % (95 % of " +
+         std::to_string(a.triangle_null.permutations) + " permutations " + fmt(100 * a.triangle_null.lo, "%.1f") + " to " +
+         fmt(100 * a.triangle_null.hi, "%.1f") + " %, p = " + fmt(a.triangle_null.p) + ")";
+  m += ".";
+  if (a.split_half.available)
+    m += " Split-half reliability over " + std::to_string(a.split_half.repeats) + " random halves of the participants was r = " +
+         fmt(a.split_half.r, "%.2f") + " (Spearman-Brown " + fmt(a.split_half.spearman_brown, "%.2f") + ").";
+  m += " The rows of D (missing entries replaced by their column mean) were analysed by principal component analysis "
+       "(first component " + fmt(100 * (a.pca.explained_variance.size() ? a.pca.explained_variance(0) : 0), "%.1f") +
+       " % of the variance) and k-means with k = 2 (k-means++ seeding, best of " + std::to_string(a.kmeans.restarts) +
+       " restarts, seed " + std::to_string(a.kmeans.seed) + "), with fuzzy memberships (m = 2) along the first component";
+  if (a.agreement.available)
+    m += "; " + std::to_string(a.agreement.agreeing) + " of " + std::to_string(a.agreement.labelled) +
+         " walkers fell in the cluster of their label";
+  m += ". Bootstrap intervals resample participants " + std::to_string(a.bootstrap.repeats) +
+       " times. Analysed with plm-analyze " + std::string(plm::kVersion) + " (git " + plm::kGitRevision + ").";
+  return m;
 }
 
 Status write_outputs(const std::string& out_dir, const AnalysedStudy& s) {
@@ -404,18 +462,23 @@ Status write_outputs(const std::string& out_dir, const AnalysedStudy& s) {
   std::vector<std::string> labels;
   for (const auto& w : s.study.walkers) labels.push_back(w.label);
   const int after = a.crossing.found ? a.crossing.after_rank : -1;
-  const std::vector<Image> figs = {
-      heatmap_figure(a.difference, ids, a.pca.order, after),
-      membership_figure(a.kmeans.membership, ids, a.pca.order, after, cluster_names(a)),
-      mds_figure(a.mds.coords, ids, a.kmeans.labels, labels),
-      rt_histogram_figure(s.selection.rts_s)};
-  const char* names[4] = {"heatmap.png", "membership.png", "mds.png", "rt_histogram.png"};
-  std::vector<std::vector<unsigned char>> png;
-  for (size_t i = 0; i < figs.size(); ++i) {
-    png.push_back(encode_png(figs[i]));
-    if (auto r = write_file(dir / names[i], std::string(png.back().begin(), png.back().end())); !r) return r;
+  const std::vector<std::tuple<std::string, plot::Chart, std::string>> charts = {
+      {"heatmap", heatmap_figure(a.difference, ids, a.pca.order, after),
+       "The perceptual difference matrix D in first-component order (dark = similar, light = different; a grey cross: "
+       "never shown together). Dashed green: the k-means cluster threshold."},
+      {"membership", membership_figure(a.kmeans.membership, ids, a.pca.order, after, cluster_names(a)),
+       "Fuzzy cluster membership (m = 2) of each walker along the first principal component; green: the dividing line."},
+      {"mds", mds_figure(a.mds.coords, ids, a.kmeans.labels, labels),
+       "Classical MDS map of D, equal aspect: colour is the walker's label, the marker its k-means cluster."},
+      {"rt_histogram", rt_histogram_figure(s.selection.rts_s), "Response times (second click) of the counted trials."},
+      {"coverage", coverage_figure(a.counts.shown), "Pair coverage: how many trials showed each pair of walkers."}};
+  std::vector<ReportFigure> figures;
+  for (const auto& [stem, chart, caption] : charts) {
+    auto f = plot::write_figure(chart, (dir / stem).string());
+    if (!f) return f.error();
+    figures.push_back({stem, caption, f->png, f->width});
   }
-  return write_file(dir / "report.html", report_html(s, png));
+  return write_file(dir / "report.html", report_html(s, figures));
 }
 
 }  // namespace plm::analysis

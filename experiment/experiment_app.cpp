@@ -6,6 +6,7 @@
 #include <random>
 
 #include "experiment/headless_runner.h"
+#include "experiment/session_lock.h"
 #include "experiment/session_log.h"
 #include "experiment/trial_plan.h"
 #include "plm/version.h"
@@ -61,6 +62,149 @@ double last_time(const std::vector<schema::AttemptRecord>& a, const std::vector<
   return t;
 }
 
+// Who answers in this run, as recorded per attempt (attempt.responder).
+std::string responder_of(bool replay, bool simulated) {
+  return replay ? "replay" : simulated ? "simulated" : "person";
+}
+
+std::string describe_responder(const std::string& r) {
+  return r == "person" ? "a person" : r == "replay" ? "a replay (--replay)" : "a simulated observer (--simulate)";
+}
+
+// "" when `responder` is who answered the session so far; else why resuming
+// with it would mix responders. Without recorded attempts, the session's mode says.
+std::string responder_mix(const schema::SessionInfo& i, const std::string& responder) {
+  std::vector<std::string> before = i.responders;
+  if (before.empty())
+    before.push_back(i.mode == "replay" ? "replay" : !i.observer_json.empty() ? "simulated" : "person");
+  for (const auto& b : before)
+    if (b != responder)
+      return "was answered by " + describe_responder(b) + "; resuming it with " + describe_responder(responder) +
+             " would mix their answers in one session";
+  return "";
+}
+
+bool has_started(const std::vector<schema::EventRecord>& events) {
+  for (const auto& e : events)
+    if (e.kind == "start" || e.kind == "resume_session") return true;
+  return false;
+}
+
+// True when a start (or resume_session) event came after the first `before` events.
+bool started_since(const schema::SessionDb& db, size_t before) {
+  auto ev = db.events();
+  if (!ev) return true;
+  return has_started(std::vector<schema::EventRecord>(ev->begin() + long(std::min(before, ev->size())), ev->end()));
+}
+
+size_t event_count(const schema::SessionDb& db) {
+  auto ev = db.events();
+  return ev ? ev->size() : 0;
+}
+
+// A session that never showed its first screen: no attempt and no start event.
+Result<bool> never_started_session(const std::string& path) {
+  auto d = schema::SessionDb::open_read_only(path);
+  if (!d) return d.error();
+  auto att = d->attempts();
+  if (!att) return att.error();
+  auto ev = d->events();
+  if (!ev) return ev.error();
+  return att->empty() && !has_started(*ev);
+}
+
+// Removes a database this run created (and its -wal/-shm); nothing was recorded in it.
+void remove_database(const std::string& path) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(path + suffix, ec);
+}
+
+// True when the session cannot go on: no unused plan screen of the kind it needs next.
+bool plan_used_up(const std::vector<schema::PlannedScreen>& plan, const ResumePoint& r, const StudyConfig& c) {
+  int practice = 0, real = 0;
+  for (const auto& p : plan) (p.practice ? practice : real) += 1;
+  if (r.practice_answered < c.practice_trials) return r.next_practice_slot >= practice;
+  return r.answered < c.trials && r.next_slot >= real;
+}
+
+// The end of a session: its final status recorded, the summary line and a
+// hint that agree with what the file says.
+struct SessionEnd {
+  schema::SessionDb& db;
+  TrialScheduler& scheduler;
+  const StudyConfig& config;
+  const std::vector<schema::PlannedScreen>& plan;
+  const std::string& path;
+  std::ostream& out;
+  std::ostream& err;
+
+  // Records the status and prints the summary; `rc` 1 after an I/O failure.
+  // Returns the exit code: rc, else 3 unless completed.
+  int finish(int rc) {
+    const auto recorded = summarise(rc);
+    if (!recorded) return rc ? rc : 1;
+    if (*recorded == schema::SessionStatus::running)
+      out << "the database still says running: once the cause is fixed (e.g. disk space freed), --resume marks "
+             "it crashed and continues it\n";
+    else if (*recorded != schema::SessionStatus::completed && used_up())
+      out << "the plan is used up (every planned screen was shown): this session cannot be continued; start a "
+             "new session with a new --db\n";
+    else if (*recorded != schema::SessionStatus::completed)
+      out << "the session can be continued with --resume\n";
+    out.flush();
+    if (rc != 0) return rc;
+    return *recorded == schema::SessionStatus::completed ? 0 : 3;
+  }
+
+  int compare_replay(const std::vector<schema::AttemptRecord>& recorded, const std::string& replay_path,
+                     bool headless) {
+    int rc = 0;
+    if (!summarise(rc) || rc != 0) return 1;
+    std::vector<schema::AttemptRecord> replayed = *db.attempts();
+    // A recording that stopped without ending (a crash) makes the replay stop
+    // on the next screen, which it logs as an aborted attempt of its own.
+    if (replayed.size() == recorded.size() + 1 && replayed.back().outcome == schema::Outcome::aborted)
+      replayed.pop_back();
+    // Headless, times are exact; in a window, clicks land on the real clock
+    // a little after their due time.
+    std::string diff = compare_attempts(recorded, replayed, headless ? 1e-9 : kWindowReplayToleranceS);
+    if (!diff.empty()) {
+      err << "plm-experiment: " << path << ": replay differs from " << replay_path << ": " << diff << "\n";
+      return 1;
+    }
+    out << "replay matches " << replay_path << ": " << replayed.size() << " attempts identical\n";
+    return 0;
+  }
+
+ private:
+  bool used_up() const {
+    auto att = db.attempts();
+    return att && plan_used_up(plan, resume_point(*att), config);
+  }
+
+  // The status as the file now holds it (running when the end could not be written).
+  std::optional<schema::SessionStatus> summarise(int& rc) {
+    const schema::SessionStatus status = scheduler.final_status();
+    if (auto s = db.set_status(status, schema::utc_now_iso8601()); !s) {
+      if (rc == 0) err << "plm-experiment: " << s.error().to_string() << "\n";
+      rc = 1;
+    }
+    auto now = db.session();
+    const schema::SessionStatus recorded = now ? now->status : schema::SessionStatus::running;
+    auto att = db.attempts();
+    if (!att) {
+      err << "plm-experiment: " << att.error().to_string() << "\n";
+      return std::nullopt;
+    }
+    const std::string state = recorded == status ? std::string(schema::to_string(recorded))
+                                                 : "stopped by a write error (the database still says running)";
+    out << "session " << db.session_uuid() << " " << state << ": " << count_outcome(*att, schema::Outcome::answered)
+        << " of " << config.trials << " trials answered, " << count_outcome(*att, schema::Outcome::timeout)
+        << " timeouts, " << count_outcome(*att, schema::Outcome::aborted) << " aborted attempts -> " << path << "\n";
+    return recorded;
+  }
+};
+
 }  // namespace
 
 std::atomic<bool>& stop_flag() { return g_stop; }
@@ -68,6 +212,8 @@ std::atomic<bool>& stop_flag() { return g_stop; }
 void install_signal_handlers() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  // A write to a lost X server (or a closed pipe) must be an error, not a kill.
+  std::signal(SIGPIPE, SIG_IGN);
 }
 
 std::string compare_attempts(const std::vector<schema::AttemptRecord>& a, const std::vector<schema::AttemptRecord>& b,
@@ -113,7 +259,12 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
     if (!c) return bad(err, c.error());
     config = *c;
   }
-  WindowRequest wr{o.fullscreen, o.monitor, config.window_width, config.window_height, o.screenshot_dir};
+  WindowRequest wr;
+  wr.fullscreen = o.fullscreen;
+  wr.monitor = o.monitor;
+  wr.width = config.window_width;
+  wr.height = config.window_height;
+  wr.screenshot_dir = o.screenshot_dir;
   if (!o.screenshot_dir.empty()) {
     std::error_code ec;
     fs::create_directories(o.screenshot_dir, ec);
@@ -195,6 +346,9 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
   }
 
   // ---- the database: new, resumed, or refused ----
+  // One writer per database for the whole session (a second one is refused).
+  auto lock = SessionLock::acquire(o.db);
+  if (!lock) return bad(err, lock.error());
   std::error_code ec;
   std::optional<schema::SessionDb> db;
   std::vector<schema::PlannedScreen> plan;
@@ -202,6 +356,8 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
   double start_s = 0;
   long long seed = 0;
   schema::SessionInfo info;
+  bool created = false;  // this run made the file (removed again if the session cannot start)
+  const std::string responder = responder_of(replay, observer_config.has_value());
   // The observer is built (its truth loaded) before any file is created.
   std::optional<SimulatedObserver> observer;
   auto make_observer = [&](long long session_seed) -> std::optional<InputError> {
@@ -218,6 +374,18 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
     err << "plm-experiment: moved the old " << o.db << " aside to " << *moved << "\n";
     exists = false;
   }
+  if (exists && !o.resume) {
+    // A session that never reached its first screen (killed while the window
+    // opened) holds nothing of a participant: it does not block a new one.
+    auto never = never_started_session(o.db);
+    if (!never) return bad(err, never.error());
+    if (*never) {
+      auto moved = move_aside(o.db);
+      if (!moved) return bad(err, moved.error());
+      err << "plm-experiment: " << o.db << " held a session that never started; moved it aside to " << *moved << "\n";
+      exists = false;
+    }
+  }
   if (exists) {
     auto d = schema::SessionDb::open_for_append(o.db);
     if (!d) return bad(err, d.error());
@@ -229,37 +397,48 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
     auto ev = d->events();
     if (!ev) return bad(err, ev.error());
     if (info.status == schema::SessionStatus::running) {
-      // Nobody else runs it now: the previous run died without ending it.
+      // We hold the lock, so nobody runs it now: the previous run died without ending it.
       double t = last_time(*att, *ev);
       d->append_event({t, schema::utc_now_iso8601(), "crashed", "found running at start; marked crashed"});
       d->set_status(schema::SessionStatus::crashed, "");
       info.status = schema::SessionStatus::crashed;
       err << "plm-experiment: " << o.db << ": session " << info.uuid << " was left running; marked crashed\n";
     }
+    auto c = study_config_from_json(nlohmann::json::parse(info.config_json, nullptr, false), o.db + ":config");
+    if (!c) return bad(err, c.error());
+    auto p = d->plan();
+    if (!p) return bad(err, p.error());
+    resume = resume_point(*att);
+    const bool used_up = info.status != schema::SessionStatus::completed && plan_used_up(*p, resume, *c);
     if (!o.resume) {
       std::string what = info.status == schema::SessionStatus::completed
                              ? "holds a completed session; use a new --db, or --force to move it aside"
-                             : std::string("holds an unfinished session (") + schema::to_string(info.status) +
-                                   "); use --resume to continue it or --force to move it aside";
+                         : used_up ? "holds a session that ended when its plan ran out (every planned screen was "
+                                     "shown); it cannot be continued: use a new --db, or --force to move it aside"
+                                   : std::string("holds an unfinished session (") + schema::to_string(info.status) +
+                                         "); use --resume to continue it or --force to move it aside";
       return bad(err, InputError{o.db, "", what});
     }
     if (info.status == schema::SessionStatus::completed)
       return bad(err, InputError{o.db, "", "the session is already completed; nothing to resume"});
+    if (used_up)
+      return bad(err, InputError{o.db, "", "the session's plan is used up (every planned screen was shown); it "
+                                           "cannot be continued: start a new session with a new --db"});
     if (!o.participant.empty() && o.participant != info.participant)
       return bad(err, InputError{o.db, "session", "belongs to participant " + info.participant + ", not " + o.participant});
     if (info.stimulus_set_hash != set->hash)
       return bad(err, InputError{o.db, "session", "was recorded on stimulus set " + info.stimulus_set_name +
                                                       " with another hash; pass the same set with --stimuli"});
-    auto c = study_config_from_json(nlohmann::json::parse(info.config_json, nullptr, false), o.db + ":config");
-    if (!c) return bad(err, c.error());
+    if (auto mix = responder_mix(info, responder); !mix.empty() && !o.mix_responders)
+      return bad(err, InputError{o.db, "session", mix + " (add --mix-responders to do so on purpose; plm-analyze "
+                                                        "then leaves the session out unless --include-mixed)"});
     config = *c;  // the session continues under its own configuration
-    auto p = d->plan();
-    if (!p) return bad(err, p.error());
     plan = *p;
-    resume = resume_point(*att);
     start_s = last_time(*att, *ev) + 1.0;
     seed = info.seed;
     if (auto e = make_observer(seed)) return bad(err, *e);
+    if (auto mix = responder_mix(info, responder); !mix.empty())
+      d->append_event({start_s, schema::utc_now_iso8601(), "mixed_responders", "resumed by " + responder + " (--mix-responders)"});
     if (auto s = d->set_status(schema::SessionStatus::running, ""); !s) return bad(err, s.error());
     db.emplace(std::move(*d));
     out << "resuming session " << info.uuid << " of " << info.participant << ": " << resume.answered << " of "
@@ -302,24 +481,26 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
     auto d = schema::SessionDb::create(o.db, info, plan);
     if (!d) return bad(err, d.error());
     db.emplace(std::move(*d));
+    created = true;
   }
 
   // ---- run ----
-  SessionLog log(*db);
+  SessionLog log(*db, responder);
   TrialScheduler scheduler(config, plan, log, resume);
   install_signal_handlers();
   int rc = 0;
   std::optional<ReplayResponder> rep;
   std::optional<ObserverResponder> obs;
-  Responder* responder = nullptr;  // null: a person answers (windowed)
-  if (replay) responder = &rep.emplace(recorded_attempts);
-  else if (observer) responder = &obs.emplace(*observer);
+  Responder* answerer = nullptr;  // null: a person answers (windowed)
+  if (replay) answerer = &rep.emplace(recorded_attempts);
+  else if (observer) answerer = &obs.emplace(*observer);
+  SessionEnd end{*db, scheduler, config, plan, o.db, out, err};
   if (headless) {
     HeadlessOptions ho;
     ho.start_s = start_s;
     ho.time_scale = o.realtime ? o.time_scale : 0.0;
     ho.stop = &g_stop;
-    Status s = run_headless(scheduler, *responder, ho);
+    Status s = run_headless(scheduler, *answerer, ho);
     if (!s) {
       err << "plm-experiment: " << s.error().to_string() << "\n";
       rc = 1;
@@ -328,8 +509,22 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
     auto on_display = [&](const DisplayReport& d) {
       db->set_display(d.gl_vendor, d.gl_renderer, d.width, d.height, d.refresh_hz);
     };
-    auto r = window.run_session(wr, *set, config, scheduler, responder, on_display, g_stop);
+    wr.start_s = start_s;  // a resumed session's clock continues where it stopped
+    // The X server went away: the front end has aborted the scheduler; record the end.
+    wr.on_display_lost = [&] { return end.finish(0); };
+    const size_t events_before = event_count(*db);
+    auto r = window.run_session(wr, *set, config, scheduler, answerer, on_display, g_stop);
     if (!r) {
+      if (!started_since(*db, events_before)) {
+        // Nothing was shown: leave the database as it was before this run.
+        if (created) {
+          db.reset();
+          remove_database(o.db);
+        } else {
+          db->set_status(info.status, info.ended_at);
+        }
+        return bad(err, r.error());
+      }
       if (!scheduler.finished()) scheduler.abort(0, "window: " + r.error().message);
       db->set_status(schema::SessionStatus::aborted, schema::utc_now_iso8601());
       return bad(err, r.error());
@@ -340,41 +535,8 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
     }
   }
   if (!scheduler.finished()) scheduler.abort(0, "front end returned early");
-  schema::SessionStatus status = scheduler.final_status();
-  if (auto s = db->set_status(status, schema::utc_now_iso8601()); !s && rc == 0) {
-    err << "plm-experiment: " << s.error().to_string() << "\n";
-    rc = 1;
-  }
-
-  auto att = db->attempts();
-  if (!att) return bad(err, att.error());
-  int answered = count_outcome(*att, schema::Outcome::answered);
-  out << "session " << db->session_uuid() << " " << schema::to_string(status) << ": " << answered << " of "
-      << config.trials << " trials answered, " << count_outcome(*att, schema::Outcome::timeout) << " timeouts, "
-      << count_outcome(*att, schema::Outcome::aborted) << " aborted attempts -> " << o.db << "\n";
-
-  if (replay && rc == 0) {
-    // A recording that stopped without ending (a crash) makes the replay stop
-    // on the next screen, which it logs as an aborted attempt of its own.
-    std::vector<schema::AttemptRecord> replayed = *att;
-    if (replayed.size() == recorded_attempts.size() + 1 && replayed.back().outcome == schema::Outcome::aborted)
-      replayed.pop_back();
-    // Headless, times are exact; in a window, clicks land on the real clock
-    // a little after their due time.
-    std::string diff = compare_attempts(recorded_attempts, replayed, headless ? 1e-9 : kWindowReplayToleranceS);
-    if (!diff.empty()) {
-      err << "plm-experiment: " << o.db << ": replay differs from " << o.replay_path << ": " << diff << "\n";
-      return 1;
-    }
-    out << "replay matches " << o.replay_path << ": " << att->size() << " attempts identical\n";
-    return 0;
-  }
-  if (rc != 0) return rc;
-  if (status != schema::SessionStatus::completed) {
-    out << "the session can be continued with --resume\n";
-    return 3;
-  }
-  return 0;
+  if (replay && rc == 0) return end.compare_replay(recorded_attempts, o.replay_path, headless);
+  return end.finish(rc);
 }
 
 }  // namespace plm::experiment

@@ -37,6 +37,7 @@ struct ExperimentOptions {
   std::string write_config;    // FILE; "" = none
   std::string screenshot_dir;  // windowed: save first frames of each screen kind
   int preview_frames = 0;      // preview: stop after this many frames (0 = until closed)
+  bool mix_responders = false; // --resume may continue with another responder (person / simulated / replay)
 };
 
 // The window front end, injected by main.cpp when the build has one (the
@@ -46,6 +47,11 @@ struct WindowRequest {
   int monitor = 0;
   int width = 1280, height = 720;
   std::string screenshot_dir;
+  double start_s = 0;  // session clock at the start (a resumed session continues its clock)
+  // Called (on whichever thread saw it) when the connection to the X server is
+  // lost, after the scheduler was aborted; records the end and returns the
+  // exit code the process then exits with.
+  std::function<int()> on_display_lost;
 };
 struct DisplayReport {
   std::string gl_vendor, gl_renderer;

@@ -2,12 +2,14 @@
 // simulated observer), resumes, replays, previews stimuli. Logic in
 // experiment/experiment_app.cpp; this file parses arguments.
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
-#include <charconv>
 #include <iostream>
 
 #include "experiment/experiment_app.h"
 #include "plm/version.h"
+#include "schema/command_line.h"
 
 #if PLM_HAVE_GL && __has_include("experiment/gl/window_frontend.h")
 #include "experiment/gl/window_frontend.h"
@@ -27,6 +29,11 @@ plm::experiment::WindowHooks window_hooks() {
     w.width = r.width;
     w.height = r.height;
     w.screenshot_dir = r.screenshot_dir;
+    // Session time start_s is now: a resumed session's clock continues.
+    w.clock_origin = std::chrono::steady_clock::now() -
+                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(r.start_s));
+    w.on_display_lost = r.on_display_lost;
     return w;
   };
   h.run_session = [options](const WindowRequest& r, const plm::StimulusSet& set, const StudyConfig& c,
@@ -46,6 +53,37 @@ plm::experiment::WindowHooks window_hooks() {
   return h;
 }
 
+// Seeds as plm-analyze reads them (schema/command_line.h): plain decimal
+// digits, leading zeros allowed ("08" is 8, where CLI11 alone reads octal);
+// no sign, no hex. Session seeds are SQLite integers, hence the upper bound.
+CLI::Validator seed_number() {
+  constexpr unsigned long long hi = 9223372036854775807ULL;
+  return CLI::Validator(
+      [](std::string& in) -> std::string {
+        const auto v = plm::cli::parse_whole_number(in, 0, hi);
+        if (!v) return "'" + in + "' is not a whole number from 0 to " + std::to_string(hi);
+        in = std::to_string(*v);
+        return "";
+      },
+      "");
+}
+
+// "unknown option '--simulat' (did you mean '--simulate'?)" for a mistyped
+// option; CLI11's own message for anything else.
+std::string usage_line(const CLI::App& app, const CLI::ParseError& e, const std::vector<std::string>& args) {
+  std::vector<std::string> names;
+  for (const CLI::Option* opt : app.get_options())
+    for (const auto& n : opt->get_lnames()) names.push_back("--" + n);
+  if (dynamic_cast<const CLI::ExtrasError*>(&e))
+    for (const auto& a : args) {
+      if (a.rfind("--", 0) != 0 || std::find(names.begin(), names.end(), a.substr(0, a.find('='))) != names.end())
+        continue;
+      const std::string best = plm::cli::closest_name(a.substr(0, a.find('=')), names);
+      return "unknown option '" + a + "'" + (best.empty() ? "" : " (did you mean '" + best + "'?)");
+    }
+  return e.what();
+}
+
 }  // namespace
 
 static int run(int argc, char** argv) {
@@ -54,14 +92,17 @@ static int run(int argc, char** argv) {
   plm::experiment::install_signal_handlers();
   plm::experiment::ExperimentOptions o;
   CLI::App app{"plm-experiment: run a forced-choice walking-perception session (docs/plm-experiment.md)"};
-  app.set_version_flag("--version", plm::kVersion);
+  app.set_version_flag("--version", std::string("plm-experiment ") + plm::kVersion);
   app.add_option("--stimuli", o.stimuli, "stimulus-set file or built-in set name")->capture_default_str();
   app.add_option("--participant", o.participant, "participant id, recorded in the session");
   app.add_option("--db", o.db, "session database file (SQLite) to create, or to resume");
-  app.add_option("--config", o.config_path, "study configuration JSON (--write-config writes the defaults)");
+  app.add_option("--config", o.config_path, "study configuration JSON (--write-config writes the defaults)")
+      ->default_str("the paper's: 63 trials, 10 s limit, 1 s fixation");
   // Read as text and parsed in base 10: CLI11 would take "08" for octal.
   std::string seed_text;
-  app.add_option("--seed", seed_text, "seed of the trial plan (default: the config's, else random; recorded)");
+  app.add_option("--seed", seed_text, "seed of the trial plan, a whole number (recorded)")
+      ->transform(seed_number())
+      ->default_str("the config's, else random");
   app.add_option("--simulate", o.simulate_path, "OBSERVER.json: a simulated participant answers");
   app.add_flag("--headless", o.headless, "no window: a virtual clock (needs --simulate or --replay)");
   app.add_flag("--realtime", o.realtime, "headless: follow the wall clock instead of running flat out");
@@ -71,30 +112,28 @@ static int run(int argc, char** argv) {
   app.add_flag("--force", o.force, "move an existing --db (or --write-config file) aside / replace it");
   app.add_option("--replay", o.replay_path, "re-run a recorded session on its own plan with its recorded answers");
   app.add_flag("--fullscreen", o.fullscreen, "full-screen window");
-  app.add_option("--monitor", o.monitor, "monitor for --fullscreen (0 = primary)")->check(CLI::NonNegativeNumber);
+  app.add_option("--monitor", o.monitor, "monitor for --fullscreen (0 = primary)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--preview", o.preview, "SET [IDS...]: show walkers of a set in the grid, looping")->expected(1, -1);
-  app.add_option("--preview-frames", o.preview_frames, "stop the preview after this many frames (0 = until closed)");
+  app.add_option("--preview-frames", o.preview_frames, "stop the preview after this many frames (0 = until closed)")
+      ->capture_default_str();
   app.add_option("--benchmark-frames", o.benchmark_frames, "render N frames of the grid and print frame times")
       ->check(CLI::PositiveNumber);
   app.add_option("--screenshots", o.screenshot_dir, "save the first frame of each screen kind as PNG here");
   app.add_option("--write-config", o.write_config, "write the default study configuration to FILE and exit");
+  app.add_flag("--mix-responders", o.mix_responders,
+               "with --resume: continue a session with another responder than recorded (a person's session "
+               "with --simulate); plm-analyze leaves such sessions out unless --include-mixed");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
-    std::cerr << "plm-experiment: " << e.what() << " (see --help)\n";
+    std::cerr << "plm-experiment: " << usage_line(app, e, std::vector<std::string>(argv + 1, argv + argc))
+              << " (see --help)\n";
     return 2;
   }
-  if (!seed_text.empty()) {
-    long long seed = 0;
-    const char* end = seed_text.data() + seed_text.size();
-    const auto [ptr, ec] = std::from_chars(seed_text.data(), end, seed);
-    if (ec != std::errc() || ptr != end) {
-      std::cerr << "plm-experiment: --seed: expected a decimal integer, got '" << seed_text << "'\n";
-      return 2;
-    }
-    o.seed = seed;
-  }
+  if (app.count("--seed")) o.seed = std::stoll(seed_text);  // validated by seed_number()
   return plm::experiment::run_experiment(o, window_hooks(), std::cout, std::cerr);
 }
 

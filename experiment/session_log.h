@@ -6,14 +6,21 @@
 
 namespace plm::experiment {
 
+// Every attempt is stamped with who answered it in this run (`responder`:
+// "person", "simulated" or "replay"), since a resumed session may change it.
 class SessionLog : public AttemptSink {
  public:
-  explicit SessionLog(schema::SessionDb& db) : db_(db) {}
-  Status record(const schema::AttemptRecord& a) override { return db_.append_attempt(a); }
+  SessionLog(schema::SessionDb& db, std::string responder) : db_(db), responder_(std::move(responder)) {}
+  Status record(const schema::AttemptRecord& a) override {
+    schema::AttemptRecord r = a;
+    r.responder = responder_;
+    return db_.append_attempt(r);
+  }
   Status event(const schema::EventRecord& e) override { return db_.append_event(e); }
 
  private:
   schema::SessionDb& db_;
+  std::string responder_;
 };
 
 // Keeps everything in memory (benchmarks, tests, dry runs).

@@ -6,12 +6,11 @@ list(REMOVE_ITEM PLM_METRIC_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(plm_metric ${PLM_METRIC_SOURCES})
 target_include_directories(plm_metric PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
-target_include_directories(plm_metric PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(plm_metric
   PUBLIC plm_stimuli Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE plm_version)
+  PRIVATE plm_plot plm_version)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   add_executable(plm-fit main.cpp)
-  target_link_libraries(plm-fit PRIVATE plm_metric plm_version CLI11::CLI11)
+  target_link_libraries(plm-fit PRIVATE plm_metric plm_plot plm_version CLI11::CLI11)
 endif()

@@ -15,6 +15,7 @@
 #include "metric/report.h"
 #include "metric/table_output.h"
 #include "plm/version.h"
+#include "plot/provenance.h"
 #include "stimuli/bake.h"
 #include "stimuli/stimulus_set.h"
 
@@ -97,13 +98,18 @@ static int run(int argc, char** argv) {
   compare->add_option("B", b_id, "second walker id, or a BVH file baked on the fly")->required();
   compare->add_option("--stimuli", stimuli, "stimulus set file or built-in name");
 
-  auto* maps = app.add_subcommand("maps", "motion maps per component and group (PNG)");
+  auto* maps = app.add_subcommand("maps", "motion maps per component and group (SVG, PDF, PNG)");
   std::string maps_out;
   maps->add_option("A", a_id, "first walker id")->required();
   maps->add_option("B", b_id, "second walker id")->required();
   maps->add_option("--stimuli", stimuli, "stimulus set file or built-in name");
   maps->add_option("--out", maps_out, "output directory")->required();
   maps->add_option("--samples", samples, "samples per gait cycle N")->check(CLI::Range(4, 1000));
+  std::string maps_scale = "shared";
+  maps->add_option("--scale", maps_scale,
+                   "colour scale: shared (every group map of a component on one scale) or own (each map 0 to its maximum)")
+      ->check(CLI::IsMember({"shared", "own"}))
+      ->capture_default_str();
   app.require_subcommand(0, 1);
 
   try {
@@ -146,8 +152,10 @@ static int run(int argc, char** argv) {
     std::error_code ec;
     std::filesystem::create_directories(maps_out, ec);
     if (ec) return fail({maps_out, "", "cannot create directory: " + ec.message()});
-    auto files = plm::write_motion_maps(plm::compute_features(*a, samples), plm::compute_features(*b, samples),
-                                        plm::mannequin_weight_groups(), maps_out);
+    const plm::WalkerFeatures fa = plm::compute_features(*a, samples), fb = plm::compute_features(*b, samples);
+    const plm::WeightGroups groups = plm::mannequin_weight_groups();
+    const plm::MapScales scales = maps_scale == "shared" ? plm::map_maxima(fa, fb, groups, true) : plm::MapScales{};
+    auto files = plm::write_motion_maps(fa, fb, groups, maps_out, a->id, b->id, scales);
     if (!files) return fail(files.error());
     std::printf("wrote %zu motion maps to %s\n", files->size(), maps_out.c_str());
     return 0;
@@ -234,7 +242,11 @@ static int run(int argc, char** argv) {
   }
   std::vector<plm::WalkerFeatures> features;
   for (const std::string& id : tables[0].walkers) features.push_back(plm::compute_features(*set->find(id), samples));
-  plm::Status s = plm::write_fit_outputs(ptrs, features, out);
+  plm::plot::Provenance prov = plm::plot::make_provenance("plm-fit", argc, argv);
+  for (const std::string& in : {stimuli, matrix, trials})
+    if (std::filesystem::is_regular_file(in)) plm::plot::add_input(prov, in);
+  prov.seeds = {{"seed", seed}};
+  plm::Status s = plm::write_fit_outputs(ptrs, features, out, &prov);
   if (!s) return fail(s.error());
   std::printf("wrote %s/report.html, table files and metrics/ (%s)\n", out.c_str(), model.c_str());
   return 0;

@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "metric/metric.h"
-#include "stimuli/bvh_import.h"  // printable()
+#include "stimuli/input_file.h"
 #include "stimuli/json_reader.h"
 
 namespace plm {

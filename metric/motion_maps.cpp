@@ -1,10 +1,46 @@
 #include "metric/motion_maps.h"
 
+#include <algorithm>
+
 #include "metric/clip_alignment.h"
 #include "metric/components.h"
-#include "stimuli/png.h"
+#include "metric/fit_figures.h"
+#include "plot/motion_map_figure.h"
 
 namespace plm {
+namespace {
+
+std::vector<int> all_joints(const WalkerFeatures& a) {
+  std::vector<int> all(a.rotations.empty() ? 0 : a.rotations[0].size());
+  for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
+  return all;
+}
+
+const Component kComponents[] = {Component::angles, Component::positions, Component::velocities};
+
+plot::MotionMap as_figure(const Eigen::MatrixXd& map, Component c, const std::string& group, const std::string& a_name,
+                          const std::string& b_name, double top) {
+  plot::MotionMap m;
+  m.title = "Motion map " + a_name + " vs " + b_name + ": " + to_string(c) + (group.empty() ? "" : ", " + group);
+  m.rows = static_cast<int>(map.rows()), m.cols = static_cast<int>(map.cols());
+  for (Eigen::Index i = 0; i < map.rows(); ++i)
+    for (Eigen::Index j = 0; j < map.cols(); ++j) m.values.push_back(map(i, j));
+  m.row_label = "phase sample of " + a_name;
+  m.col_label = "phase sample of " + b_name;
+  m.axis_unit = "samples";
+  m.value_label = std::string("summed ") + (c == Component::angles ? "angle" : c == Component::positions ? "position" : "velocity") + " difference";
+  m.value_unit = component_unit(c);
+  if (top > 0) m.lo = 0, m.hi = top;
+  // The red line marks the best phase: the cyclic diagonal of smallest mean.
+  if (map.rows() == map.cols() && map.rows() > 0) {
+    m.best = {static_cast<double>(best_cyclic_phase(map).phase)};
+    m.best_legend = "best phase (" + std::to_string(best_cyclic_phase(map).phase) + " samples)";
+    m.cyclic = true;
+  }
+  return m;
+}
+
+}  // namespace
 
 Eigen::MatrixXd component_map(const WalkerFeatures& a, const WalkerFeatures& b, Component component,
                               const std::vector<int>& joints) {
@@ -20,40 +56,43 @@ Eigen::MatrixXd component_map(const WalkerFeatures& a, const WalkerFeatures& b, 
   return M;
 }
 
-Status write_component_map_png(const Eigen::MatrixXd& map, const std::string& path, int zoom) {
-  const int n = static_cast<int>(map.rows()), m = static_cast<int>(map.cols());
-  const int w = m * zoom, h = n * zoom;
-  std::vector<unsigned char> rgb(static_cast<size_t>(3) * std::max(0, w) * std::max(0, h));
-  const double top = map.size() > 0 ? map.maxCoeff() : 0.0;
-  // The red line marks the best phase: the cyclic diagonal of smallest mean.
-  const int phase = n == m && n > 0 ? best_cyclic_phase(map).phase : -1;
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const int i = y / zoom, j = x / zoom;
-      auto c = colormap(top > 0 ? map(i, j) / top : 0.0);
-      if (phase >= 0 && j == (i + phase) % n) c = {230, 30, 30};
-      for (int k = 0; k < 3; ++k) rgb[(static_cast<size_t>(y) * w + x) * 3 + k] = c[k];
+MapScales map_maxima(const WalkerFeatures& a, const WalkerFeatures& b, const WeightGroups& groups, bool shared) {
+  MapScales s;
+  if (a.samples == 0 || b.samples == 0) return s;
+  for (Component c : kComponents) {
+    const std::string base = to_string(c);
+    s[base] = component_map(a, b, c, all_joints(a)).maxCoeff();
+    double groups_top = 0;
+    for (int g = 0; g < groups.group_count(); ++g) {
+      const double top = component_map(a, b, c, groups.joints[g]).maxCoeff();
+      s[base + "-" + groups.names[g]] = top;
+      groups_top = std::max(groups_top, top);
     }
-  return write_png_rgb(path, w, h, rgb);
+    if (shared)
+      for (int g = 0; g < groups.group_count(); ++g) s[base + "-" + groups.names[g]] = groups_top;
+  }
+  return s;
 }
 
 Result<std::vector<MapFile>> write_motion_maps(const WalkerFeatures& a, const WalkerFeatures& b,
-                                               const WeightGroups& groups, const std::string& dir) {
+                                               const WeightGroups& groups, const std::string& dir,
+                                               const std::string& a_name, const std::string& b_name,
+                                               const MapScales& scales) {
   std::vector<MapFile> files;
   if (a.samples == 0) return InputError{dir, "", "walker has no samples"};
-  std::vector<int> all(a.rotations[0].size());
-  for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
-  for (Component c : {Component::angles, Component::positions, Component::velocities}) {
-    const std::string base = dir + "/" + to_string(c);
-    Status s = write_component_map_png(component_map(a, b, c, all), base + ".png");
-    if (!s) return s.error();
-    files.push_back({c, "", base + ".png"});
-    for (int g = 0; g < groups.group_count(); ++g) {
-      const std::string p = base + "-" + groups.names[g] + ".png";
-      s = write_component_map_png(component_map(a, b, c, groups.joints[g]), p);
-      if (!s) return s.error();
-      files.push_back({c, groups.names[g], p});
-    }
+  auto top = [&](const std::string& key) { return scales.count(key) ? scales.at(key) : 0.0; };
+  auto write = [&](Component c, const std::string& group, const std::vector<int>& joints) -> Status {
+    const std::string key = std::string(to_string(c)) + (group.empty() ? "" : "-" + group);
+    auto f = plot::write_figure(plot::motion_map_chart(as_figure(component_map(a, b, c, joints), c, group, a_name, b_name, top(key))),
+                                dir + "/" + key);
+    if (!f) return f.error();
+    files.push_back({c, group, dir + "/" + key + ".png", f->png});
+    return Ok{};
+  };
+  for (Component c : kComponents) {
+    if (Status s = write(c, "", all_joints(a)); !s) return s.error();
+    for (int g = 0; g < groups.group_count(); ++g)
+      if (Status s = write(c, groups.names[g], groups.joints[g]); !s) return s.error();
   }
   return files;
 }

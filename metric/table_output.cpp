@@ -1,17 +1,14 @@
 #include "metric/table_output.h"
 
-#include <cstdio>
 #include <sstream>
+
+#include "plot/html.h"
 
 namespace plm {
 
 namespace {
 
-std::string fmt(double x, const char* f = "%.4f") {
-  char b[64];
-  std::snprintf(b, sizeof b, f, x);
-  return b;
-}
+using plot::fmt;
 
 // Shape parameter with its at-bound mark.
 std::string param(const FitCell& c) {

@@ -240,6 +240,27 @@ Result<sqlite3*> open_for_reading(const std::string& path, ReadAccess access) {
   return open_raw(file_uri(path, query), SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, path);
 }
 
+// Copies the WAL's commits into the file so that the file alone (what a lab
+// copies) holds every committed attempt. PASSIVE: never waits for readers;
+// what it cannot copy now, the next checkpoint does. Failures keep the WAL
+// intact, so they are not errors of the write that preceded them.
+void checkpoint(sqlite3* db) {
+  sqlite3_wal_checkpoint_v2(db, nullptr, SQLITE_CHECKPOINT_PASSIVE, nullptr, nullptr);
+}
+
+// True when the file's header says WAL mode (bytes 18-19 are 2) but no -wal
+// lies beside it: commits not yet checkpointed would be in that missing file.
+bool wal_missing(const std::string& path) {
+  std::error_code ec;
+  if (fs::exists(path + "-wal", ec)) return false;
+  unsigned char header[20] = {};
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  const size_t n = std::fread(header, 1, sizeof header, f);
+  std::fclose(f);
+  return n == sizeof header && header[18] == 2 && header[19] == 2;
+}
+
 // The checks shared by every opener of an existing file: it is SQLite, it is
 // intact, it is a plm session database of a version this build knows.
 Result<int> validate(sqlite3* db, const std::string& path) {
@@ -253,6 +274,10 @@ Result<int> validate(sqlite3* db, const std::string& path) {
     std::string first = st.text(0);
     if (first != "ok") return InputError{path, "integrity check", "database is corrupt (" + first + ")"};
   }
+  if (*v == 0 && wal_missing(path))
+    return InputError{path, "", "not a plm session database on its own (schema version 0, no tables): it was not "
+                                "closed cleanly and its data is in " + fs::path(path).filename().string() +
+                                "-wal, which is missing; copy that file beside it"};
   if (*v == 0) return InputError{path, "", "not a plm session database (schema version 0, no tables)"};
   if (*v > latest_schema_version())
     return InputError{path, "", "schema version " + std::to_string(*v) + " is newer than this build (" +
@@ -329,8 +354,8 @@ Status insert_attempt(sqlite3* db, const std::string& path, const std::string& u
           "INSERT INTO attempt (session_uuid, practice, trial, attempt, slot, top_left, top_right, bottom_left,"
           " bottom_right, phase_top_left, phase_top_right, phase_bottom_left, phase_bottom_right, outcome,"
           " chosen_1, chosen_2, onset_s, first_click_s, second_click_s, input_method, frames_drawn,"
-          " frames_dropped, longest_frame_s, ended_at)"
-          " VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17,?18,?19,?20,?21,?22,?23,?24)");
+          " frames_dropped, longest_frame_s, ended_at, responder)"
+          " VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17,?18,?19,?20,?21,?22,?23,?24,?25)");
   std::string where = std::string("attempt ") + (a.practice ? "practice " : "") + "trial " +
                       std::to_string(a.trial) + " attempt " + std::to_string(a.attempt);
   if (!st.ok()) return sql_error(path, where, db);
@@ -352,6 +377,7 @@ Status insert_attempt(sqlite3* db, const std::string& path, const std::string& u
   st.bind(22, a.frames_dropped);
   st.bind(23, a.longest_frame_s);
   st.bind(24, a.ended_at.empty() ? utc_now_iso8601() : a.ended_at);
+  st.bind_or_null(25, a.responder);
   if (st.step() != SQLITE_DONE) return sql_error(path, where, db);
   return Ok{};
 }
@@ -431,9 +457,21 @@ Result<SessionDb> SessionDb::create_empty(const std::string& path) {
   auto raw = open_raw(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
   if (!raw) return raw.error();
   SessionDb db(*raw, path);
-  if (auto s = set_pragmas(db.db_, path, true); !s) return s.error();
-  if (auto s = migrate(db.db_, path); !s) return s.error();
+  Status s = set_pragmas(db.db_, path, true);
+  if (s) s = migrate(db.db_, path);
+  if (!s) return db.close_and_remove(s.error());
+  checkpoint(db.db_);
   return db;
+}
+
+InputError SessionDb::close_and_remove(InputError e) {
+  // A file this call created and could not complete holds nothing: it must
+  // not be left to block the next attempt.
+  sqlite3_close_v2(db_);
+  db_ = nullptr;
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_ + suffix, ec);
+  return e;
 }
 
 Result<SessionDb> SessionDb::create(const std::string& path, const SessionInfo& info,
@@ -445,7 +483,8 @@ Result<SessionDb> SessionDb::create(const std::string& path, const SessionInfo& 
     if (auto a = insert_session(db->db_, path, info); !a) return a;
     return insert_plan(db->db_, path, info.uuid, plan);
   });
-  if (!s) return s.error();
+  if (!s) return db->close_and_remove(s.error());
+  checkpoint(db->db_);
   db->session_uuid_ = info.uuid;
   return db;
 }
@@ -461,6 +500,8 @@ Result<SessionDb> SessionDb::open_for_append(const std::string& path) {
   if (auto s = set_pragmas(db.db_, path, true); !s) return s.error();
   // The file will be written by this build, so bring it to the current schema.
   if (auto s = migrate(db.db_, path); !s) return s.error();
+  // A crashed session's commits may still be in its -wal: into the file now.
+  checkpoint(db.db_);
   auto uuid = db.resolve_uuid("");
   if (!uuid) return uuid.error();
   db.session_uuid_ = *uuid;
@@ -525,16 +566,26 @@ int SessionDb::schema_version() const {
 
 Status SessionDb::append_attempt(const AttemptRecord& a) {
   if (session_uuid_.empty()) return InputError{path_, "attempt", "database not opened for a session"};
-  return in_transaction(db_, path_, "attempt", [&] { return insert_attempt(db_, path_, session_uuid_, a); });
+  Status s = in_transaction(db_, path_, "attempt", [&] { return insert_attempt(db_, path_, session_uuid_, a); });
+  if (s) checkpoint(db_);
+  return s;
 }
 
 Status SessionDb::append_event(const EventRecord& e) {
   if (session_uuid_.empty()) return InputError{path_, "event", "database not opened for a session"};
-  return in_transaction(db_, path_, "event", [&] { return insert_event(db_, path_, session_uuid_, e); });
+  Status s = in_transaction(db_, path_, "event", [&] { return insert_event(db_, path_, session_uuid_, e); });
+  if (s) checkpoint(db_);
+  return s;
 }
 
 Status SessionDb::set_status(SessionStatus status, const std::string& ended_at) {
   if (session_uuid_.empty()) return InputError{path_, "session", "database not opened for a session"};
+  Status s = update_status(status, ended_at);
+  if (s) checkpoint(db_);
+  return s;
+}
+
+Status SessionDb::update_status(SessionStatus status, const std::string& ended_at) {
   return in_transaction(db_, path_, "session", [&]() -> Status {
     Stmt st(db_, "UPDATE session SET status = ?1, ended_at = ?2 WHERE uuid = ?3");
     if (!st.ok()) return sql_error(path_, "session", db_);
@@ -549,7 +600,7 @@ Status SessionDb::set_status(SessionStatus status, const std::string& ended_at) 
 Status SessionDb::set_display(const std::string& gl_vendor, const std::string& gl_renderer, int screen_width,
                               int screen_height, double refresh_hz) {
   if (session_uuid_.empty()) return InputError{path_, "session", "database not opened for a session"};
-  return in_transaction(db_, path_, "session", [&]() -> Status {
+  Status s = in_transaction(db_, path_, "session", [&]() -> Status {
     Stmt st(db_,
             "UPDATE session SET gl_vendor = ?1, gl_renderer = ?2, screen_width = ?3, screen_height = ?4,"
             " refresh_hz = ?5 WHERE uuid = ?6");
@@ -563,6 +614,8 @@ Status SessionDb::set_display(const std::string& gl_vendor, const std::string& g
     if (st.step() != SQLITE_DONE) return sql_error(path_, "session", db_);
     return Ok{};
   });
+  if (s) checkpoint(db_);
+  return s;
 }
 
 // ---- readers ----
@@ -623,6 +676,12 @@ Result<SessionInfo> SessionDb::session(const std::string& uuid) const {
   i.stimulus_set_name = st.text(17);
   i.stimulus_set_hash = st.text(18);
   i.walkers_json = st.text(19);
+  Stmt r(db_, "SELECT DISTINCT responder FROM attempt WHERE session_uuid = ?1 AND responder IS NOT NULL ORDER BY 1");
+  if (!r.ok()) return sql_error(path_, "attempt", db_);
+  r.bind(1, *u);
+  int rc;
+  while ((rc = r.step()) == SQLITE_ROW) i.responders.push_back(r.text(0));
+  if (rc != SQLITE_DONE) return sql_error(path_, "attempt", db_);
   return i;
 }
 
@@ -656,7 +715,7 @@ Result<std::vector<AttemptRecord>> SessionDb::attempts(const std::string& uuid) 
           "SELECT practice, trial, attempt, slot, top_left, top_right, bottom_left, bottom_right,"
           " phase_top_left, phase_top_right, phase_bottom_left, phase_bottom_right, outcome, chosen_1,"
           " chosen_2, onset_s, first_click_s, second_click_s, input_method, frames_drawn, frames_dropped,"
-          " longest_frame_s, ended_at FROM attempt WHERE session_uuid = ?1"
+          " longest_frame_s, ended_at, responder FROM attempt WHERE session_uuid = ?1"
           " ORDER BY practice DESC, trial, attempt");
   if (!st.ok()) return sql_error(path_, "attempt", db_);
   st.bind(1, *u);
@@ -681,6 +740,7 @@ Result<std::vector<AttemptRecord>> SessionDb::attempts(const std::string& uuid) 
     a.frames_dropped = int(st.int64(20));
     a.longest_frame_s = st.opt_real(21);
     a.ended_at = st.text(22);
+    a.responder = st.text(23);
     out.push_back(std::move(a));
   }
   if (rc != SQLITE_DONE) return sql_error(path_, "attempt", db_);

@@ -39,6 +39,9 @@ struct SessionInfo {
   std::string stimulus_set_name;
   std::string stimulus_set_hash;
   std::string walkers_json;       // JSON array of walker metadata
+  // Read only (not a column): the distinct attempt.responder values of its
+  // attempts, sorted ("person", "replay", "simulated"); empty before any attempt.
+  std::vector<std::string> responders;
 };
 
 // Screen positions, in this order everywhere.
@@ -67,6 +70,7 @@ struct AttemptRecord {
   std::optional<double> first_click_s;        // from onset
   std::optional<double> second_click_s;       // from onset
   std::string input_method;                   // "mouse" | "keyboard" | "simulated" | ""
+  std::string responder;                      // who answered: "person" | "simulated" | "replay" ("" = unknown)
   int frames_drawn = 0, frames_dropped = 0;
   std::optional<double> longest_frame_s;
   std::string ended_at;                       // ISO 8601 UTC
@@ -86,6 +90,7 @@ class SessionDb {
  public:
   // Creates a new database at `path` (refuses an existing file), applies the
   // migrations, writes the session row and the whole plan in one transaction.
+  // On failure (a full disk) the file is removed again: nothing is left behind.
   static Result<SessionDb> create(const std::string& path, const SessionInfo& info,
                                   const std::vector<PlannedScreen>& plan);
   // Opens an existing session for writing (resume). Checks integrity and version.
@@ -108,7 +113,8 @@ class SessionDb {
   const std::string& path() const { return path_; }
   int schema_version() const;
 
-  // Each write is its own transaction, committed before returning.
+  // Each write is its own transaction, committed before returning and then
+  // checkpointed into the file, so that the file alone holds it at rest.
   Status append_attempt(const AttemptRecord& a);
   Status append_event(const EventRecord& e);
   Status set_status(SessionStatus status, const std::string& ended_at);
@@ -140,6 +146,9 @@ class SessionDb {
  private:
   SessionDb(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
   Result<std::string> resolve_uuid(const std::string& uuid) const;
+  Status update_status(SessionStatus status, const std::string& ended_at);
+  // Closes and deletes the file being created (and its -wal/-shm); returns `e`.
+  InputError close_and_remove(InputError e);
   sqlite3* db_ = nullptr;
   std::string path_;
   std::string session_uuid_;

@@ -12,5 +12,6 @@ target_link_libraries(plm_stimuli PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_j
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   add_executable(plm-stimuli main.cpp)
-  target_link_libraries(plm-stimuli PRIVATE plm_stimuli plm_version CLI11::CLI11)
+  # plm_plot draws the motion-map figures; the library itself draws none.
+  target_link_libraries(plm-stimuli PRIVATE plm_stimuli plm_plot plm_version CLI11::CLI11)
 endif()

@@ -176,7 +176,7 @@ Result<Walker> bake_bvh_file(const std::string& bvh_path) {
   entry.id = std::filesystem::path(bvh_path).stem().string();
   entry.file = bvh_path;
   entry.path = bvh_path;
-  if (auto s = check_input_file(bvh_path); !s) return s.error();
+  if (auto s = check_input_file(bvh_path, "BVH file"); !s) return s.error();
   return bake_walker(entry);
 }
 

@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "stimuli/clip.h"
+#include "stimuli/input_file.h"  // check_input_file, printable
 #include "stimuli/result.h"
 
 namespace plm {
@@ -37,22 +38,13 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name,
                           const BvhImportOptions& options = {});
 
 // Reads the file at `path` and parses it; errors name `path`. The file must
-// pass check_input_file and be at most kMaxBvhBytes long; it is read in one
+// pass check_input_file (stimuli/input_file.h) and be at most kMaxBvhBytes long; it is read in one
 // allocation of its size, so memory stays a small multiple of the file size.
 Result<BvhClip> import_bvh(const std::string& path, const BvhImportOptions& options = {});
 
 // Largest BVH file read (1 GiB): a long take at 240 Hz is tens of MB.
 inline constexpr unsigned long long kMaxBvhBytes = 1ull << 30;
 
-// Whether `path` names a regular file (after symbolic links); otherwise an
-// error saying what it is: no such file, a directory, a FIFO, a device, a
-// socket, a dangling symbolic link or a symbolic-link loop. `what` names the
-// expected kind in messages ("no such BVH file"). Never throws.
-Status check_input_file(const std::string& path, const std::string& what = "BVH file");
-
-// `text` with control bytes, DEL and invalid UTF-8 shown as \xNN, so a
-// message quoting file content stays one readable line.
-std::string printable(std::string_view text);
 
 // Metres per file unit for a fixed unit (automatic -> 1).
 double metres_per_unit(LengthUnit unit);

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "stimuli/bvh_import.h"
+#include "stimuli/json_reader.h"
 
 namespace plm {
 
@@ -135,12 +136,9 @@ Result<JointMap> detect_joint_map(const Skeleton& source, const std::string& nam
 }
 
 Result<JointMap> parse_joint_map(const std::string& json_text, const std::string& name, const Skeleton& source) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(json_text);
-  } catch (const nlohmann::json::parse_error& e) {
-    return InputError{name, "byte " + std::to_string(e.byte), "invalid JSON"};
-  }
+  auto parsed = parse_json_text(json_text, name);
+  if (!parsed) return parsed.error();
+  const nlohmann::json& j = *parsed;
   if (!j.is_object()) return InputError{name, "", "a joint map must be a JSON object {\"pelvis\": \"Hips\", ...}"};
   JointMap map;
   map.convention = "custom";
@@ -164,12 +162,10 @@ Result<JointMap> parse_joint_map(const std::string& json_text, const std::string
 }
 
 Result<JointMap> load_joint_map(const std::string& json_path, const Skeleton& source) {
-  if (auto s = check_input_file(json_path, "joint map file"); !s) return s.error();
-  std::ifstream in(json_path, std::ios::binary);
-  if (!in) return InputError{json_path, "", "cannot open file"};
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_joint_map(ss.str(), json_path, source);
+  // A joint map is a few hundred bytes; 1 MiB is generous.
+  auto text = read_input_file(json_path, "joint map file", 1 << 20);
+  if (!text) return text.error();
+  return parse_joint_map(*text, json_path, source);
 }
 
 }  // namespace plm

@@ -2,15 +2,10 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <system_error>
 
-#include "stimuli/bvh_import.h"  // printable()
+#include "stimuli/input_file.h"
 
 namespace plm {
-
-namespace fs = std::filesystem;
 
 namespace {
 
@@ -18,30 +13,6 @@ std::string short_number(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", x);
   return buf;
-}
-
-// Reads a whole regular file into memory; refuses what would block (a FIFO),
-// what is not a file and what is too large to hold.
-Result<std::string> read_text_file(const std::string& path, const std::string& what, size_t max_bytes) {
-  std::error_code ec;
-  const fs::file_status st = fs::status(path, ec);
-  if (ec && ec != std::errc::no_such_file_or_directory)
-    return InputError{path, "", "cannot open " + what + " (" + ec.message() + ")"};
-  if (!fs::exists(st)) return InputError{path, "", "no such " + what};
-  if (fs::is_directory(st)) return InputError{path, "", "is a directory, expected a " + what};
-  if (!fs::is_regular_file(st)) return InputError{path, "", "not a regular file, expected a " + what};
-  const auto size = fs::file_size(path, ec);
-  if (ec) return InputError{path, "", "cannot read " + what + " (" + ec.message() + ")"};
-  if (size > max_bytes)
-    return InputError{path, "", what + " is " + std::to_string(size >> 20) + " MiB, larger than the " +
-                                    std::to_string(max_bytes >> 20) + " MiB this reader accepts"};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return InputError{path, "", "cannot open " + what};
-  // Parse from memory: nlohmann's stream adapter reads a character at a time.
-  std::string text(size_t(size), '\0');
-  in.read(text.data(), std::streamsize(text.size()));
-  if (in.gcount() != std::streamsize(text.size())) return InputError{path, "", "cannot read " + what};
-  return text;
 }
 
 // "line 3, column 7" of a byte offset (1-based, as editors show it).
@@ -76,7 +47,7 @@ Result<Json> parse_text(const std::string& text, const std::string& file) {
 
 template <class Json>
 Result<Json> read_file(const std::string& path, const std::string& what, size_t max_bytes) {
-  auto text = read_text_file(path, what, max_bytes);
+  auto text = read_input_file(path, what, max_bytes);
   if (!text) return text.error();
   return parse_text<Json>(*text, path);
 }

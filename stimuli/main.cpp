@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "plm/version.h"
+#include "plot/stimuli_motion_map.h"
 #include "stimuli/bake.h"
 #include "stimuli/procedural_walker.h"
 #include "stimuli/stimulus_info.h"
@@ -35,6 +36,17 @@ int bake_all(const plm::Manifest& m, bool keep_going, const std::string& out) {
     std::cerr << r.refused[i].to_string() << (write ? " (walker '" + r.refused_ids[i] + "' skipped)" : "") << "\n";
   if (!write) return 2;
   return save(r.set, out);
+}
+
+// The manifest's import options, for a BVH take given to motion-map.
+void add_take_options(CLI::App* sub, plm::TakeOptionText& t) {
+  sub->add_option("--joint-map", t.joint_map, "JSON joint map for a BVH take (default: detect from the joint names)");
+  sub->add_option("--units", t.units, "length units of a BVH take: auto, m, cm, in or cmu (default auto)");
+  sub->add_option("--up", t.up, "up axis of a BVH take: y or z (default y)");
+  sub->add_option("--first-frame", t.first_frame, "first frame of a BVH take to use (file numbering, default 0)");
+  sub->add_option("--last-frame", t.last_frame, "last frame of a BVH take to use (default -1: the last)");
+  sub->add_option("--period-range", t.period_range, "gait-cycle search range LO HI in seconds (default 0.6 3.0)")
+      ->expected(2);
 }
 
 bool is_subcommand(const std::string& s) {
@@ -71,7 +83,17 @@ int main(int argc, char** argv) {
   mm->add_option("a", map_a, "walker id of --stimuli, or a BVH file")->required();
   mm->add_option("b", map_b, "second walker id or BVH file (optional)");
   mm->add_option("--stimuli", map_set, "stimulus-set file or built-in set name holding the walkers");
-  mm->add_option("--out", map_out, "PNG to write")->required();
+  mm->add_option("--out", map_out, "figure to write: X.png also writes X.svg and X.pdf")->required();
+  std::string map_scale = "own";
+  double map_scale_max = 0.3;
+  mm->add_option("--scale", map_scale, "colour scale: own (0 to this map's maximum) or shared (0 to --scale-max)")
+      ->check(CLI::IsMember({"own", "shared"}))
+      ->capture_default_str();
+  mm->add_option("--scale-max", map_scale_max, "top of the shared colour scale, metres")
+      ->check(CLI::Range(1e-6, 100.0))
+      ->capture_default_str();
+  plm::TakeOptionText take_text;
+  add_take_options(mm, take_text);
 
   // CLI11 would report a mistyped subcommand as a missing one; name it instead.
   if (argc > 1 && argv[1][0] != '-' && !is_subcommand(argv[1])) {
@@ -102,6 +124,7 @@ int main(int argc, char** argv) {
       auto set = plm::open_stimulus_set(info_set);
       if (!set) return fail(set.error());
       std::cout << plm::format_stimulus_set_info(*set);
+      for (const plm::InputError& w : plm::stimulus_set_warnings(*set, info_set)) std::cerr << w.to_string() << "\n";
       return 0;
     }
     if (*bake) {
@@ -116,16 +139,21 @@ int main(int argc, char** argv) {
         if (!s) return fail(s.error());
         set = std::move(*s);
       }
-      auto a = plm::motion_map_clip(map_a, set ? &*set : nullptr);
+      auto take = plm::parse_take_options(take_text);
+      if (!take) return fail(take.error());
+      auto a = plm::motion_map_clip(map_a, set ? &*set : nullptr, *take);
       if (!a) return fail(a.error());
       std::optional<plm::Clip> b;
       if (!map_b.empty()) {
-        auto c = plm::motion_map_clip(map_b, set ? &*set : nullptr);
+        auto c = plm::motion_map_clip(map_b, set ? &*set : nullptr, *take);
         if (!c) return fail(c.error());
         b = std::move(*c);
       }
+      // Figures come from the plotting module; the stimuli library draws none.
+      plm::set_motion_map_writer(plm::plot::motion_map_writer(
+          map_scale == "shared" ? plm::plot::MapScale::shared : plm::plot::MapScale::own, map_scale_max));
       std::string what;
-      auto s = plm::write_motion_map_figure(*a, b ? &*b : nullptr, map_out, &what);
+      auto s = plm::write_motion_map_figure(*a, b ? &*b : nullptr, map_out, &what, take->gait);
       if (!s) return fail(s.error());
       std::cout << "wrote " << map_out << ": " << what << "\n";
       return 0;
@@ -133,6 +161,9 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     // Not bad input: a bug. Still one line, but a distinct exit code.
     std::cerr << "plm-stimuli: internal error: " << e.what() << "\n";
+    return 1;
+  } catch (...) {
+    std::cerr << "plm-stimuli: internal error\n";
     return 1;
   }
   return 2;

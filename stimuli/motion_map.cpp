@@ -49,45 +49,30 @@ Eigen::MatrixXd motion_map(const Clip& a, const Clip& b) {
   return M;
 }
 
-RgbImage render_motion_map(const Eigen::MatrixXd& map, const MotionMapLines& lines) {
-  RgbImage img;
-  const int rows = static_cast<int>(map.rows()), cols = static_cast<int>(map.cols());
-  if (rows == 0 || cols == 0) return img;
-  // Small maps (30 Hz clips) are enlarged by whole pixels so they stay readable.
-  const int scale = std::max(1, 512 / std::max(rows, cols));
-  const int w = cols * scale, h = rows * scale;
-  const double lo = map.minCoeff(), hi = map.maxCoeff();
-  const double range = hi > lo ? hi - lo : 1.0;
-  img.width = w;
-  img.height = h;
-  img.rgb.resize(3ull * w * h);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const auto c = colormap((map(y / scale, x / scale) - lo) / range);
-      std::copy(c.begin(), c.end(), img.rgb.begin() + 3 * (static_cast<size_t>(y) * w + x));
-    }
-  // Draws column j = i + offset (in frames) for every row i, one pixel wide.
-  auto draw = [&](double offset, std::array<unsigned char, 3> colour) {
-    for (int y = 0; y < h; ++y) {
-      const double i = (y + 0.5) / scale;
-      const int x = static_cast<int>(std::floor((i + offset) * scale));
-      if (x < 0 || x >= w) continue;
-      std::copy(colour.begin(), colour.end(), img.rgb.begin() + 3 * (static_cast<size_t>(y) * w + x));
-    }
-  };
-  if (lines.period_frames) {
-    draw(*lines.period_frames, {40, 90, 255});
-    draw(-*lines.period_frames, {40, 90, 255});
-  }
-  if (lines.blend_offset_frames) draw(*lines.blend_offset_frames, {255, 40, 40});
-  return img;
+namespace {
+
+MotionMapWriter& installed_writer() {
+  static MotionMapWriter writer;
+  return writer;
 }
+
+}  // namespace
+
+void set_motion_map_writer(MotionMapWriter writer) { installed_writer() = std::move(writer); }
 
 Status write_motion_map_png(const Eigen::MatrixXd& map, const std::string& path, const MotionMapLines& lines) {
   if (map.size() == 0) return InputError{path, "", "motion map is empty"};
   if (!map.allFinite()) return InputError{path, "", "motion map holds non-finite values"};
-  const RgbImage img = render_motion_map(map, lines);
-  return write_png_rgb(path, img.width, img.height, img.rgb);
+  if (installed_writer()) return installed_writer()(map, path, lines);
+  const double lo = map.minCoeff(), hi = map.maxCoeff();
+  const double range = hi > lo ? hi - lo : 1.0;
+  const int w = static_cast<int>(map.cols()), h = static_cast<int>(map.rows());
+  std::vector<unsigned char> rgb(3ull * w * h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int k = 0; k < 3; ++k)
+        rgb[3 * (static_cast<size_t>(y) * w + x) + k] = static_cast<unsigned char>(std::lround(255 * (map(y, x) - lo) / range));
+  return write_png_rgb(path, w, h, rgb);
 }
 
 }  // namespace plm

@@ -1,5 +1,6 @@
 #pragma once
 // Motion maps (the paper's Figure 1): the frame-to-frame distance of two clips.
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,19 +33,19 @@ struct MotionMapLines {
   std::optional<double> blend_offset_frames;  // red: the best blending line j = i + offset
 };
 
-// An 8-bit RGB picture, row-major, top row first, #rgb = 3·width·height.
-struct RgbImage {
-  int width = 0, height = 0;
-  std::vector<unsigned char> rgb;
-};
+// Writes a motion-map figure: the map, its path and its lines. The tools
+// install one from the plotting module (plot/motion_map_figure.h: frame axes,
+// a colour bar in metres, the lines, SVG + PDF + PNG); this runtime library
+// draws no figures itself.
+using MotionMapWriter = std::function<Status(const Eigen::MatrixXd&, const std::string&, const MotionMapLines&)>;
 
-// The picture write_motion_map_png writes: the map through colormap() from its minimum (dark)
-// to its maximum, each frame pair a square of `scale` pixels (scale = max(1, 512 / longest side),
-// so 30 Hz clips stay readable), the lines one pixel wide.
-RgbImage render_motion_map(const Eigen::MatrixXd& map, const MotionMapLines& lines = {});
+// Installs the writer write_motion_map_png uses (an empty one restores the plain PNG).
+void set_motion_map_writer(MotionMapWriter writer);
 
-// Writes the map as a PNG (dark = similar), one pixel per frame pair (row i = frame i of a,
-// top row first), optionally with the detected period (blue) and the best blending line (red).
+// Writes the map through the installed writer; without one, as a plain
+// greyscale PNG, one pixel per frame pair (row i = frame i of a, top row
+// first), black = the map's minimum, white = its maximum, lines not drawn.
+// Refuses an empty map or one with non-finite values.
 Status write_motion_map_png(const Eigen::MatrixXd& map, const std::string& path, const MotionMapLines& lines = {});
 
 }  // namespace plm

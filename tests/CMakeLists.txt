@@ -8,7 +8,12 @@ set(PLM_MOCAP_DIR "${CMAKE_SOURCE_DIR}/../shared/data/mocap" CACHE PATH "shared 
 add_library(plm_test_common INTERFACE)
 target_include_directories(plm_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(plm_test_common INTERFACE GTest::gtest GTest::gtest_main)
+# Reading figures back: Debian's Python (xml.etree, pandas) and poppler's pdftoppm.
+find_program(PLM_PYTHON3 python3 HINTS /usr/bin)
+find_program(PLM_PDFTOPPM pdftoppm)
 target_compile_definitions(plm_test_common INTERFACE
+  PLM_PYTHON3="${PLM_PYTHON3}" PLM_PDFTOPPM="${PLM_PDFTOPPM}"
+  PLM_SVG_TEXT="${CMAKE_CURRENT_SOURCE_DIR}/plot/svg_text.py"
   PLM_MOCAP_DIR="${PLM_MOCAP_DIR}"
   PLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   PLM_BINARY_DIR="${CMAKE_BINARY_DIR}")
@@ -21,7 +26,7 @@ function(plm_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "PLM_BIN_DIR=${CMAKE_BINARY_DIR}")
 endfunction()
 
-foreach(dir stimuli schema metric analysis experiment tools e2e)
+foreach(dir stimuli plot schema metric analysis experiment tools e2e)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -129,7 +129,25 @@ std::unique_ptr<RenderContext> own_connection(GLFWwindow* window) {
   return std::make_unique<OwnConnectionContext>(d, xid, ctx);
 }
 
+void (*g_on_lost)() = nullptr;
+XIOErrorHandler g_previous_io_handler = nullptr;
+
+int on_x_io_error(Display*) {
+  if (g_on_lost) g_on_lost();  // does not return
+  std::abort();
+}
+
 }  // namespace
+
+void set_x_connection_lost_handler(void (*on_lost)()) {
+  g_on_lost = on_lost;
+  if (on_lost) {
+    XIOErrorHandler previous = XSetIOErrorHandler(on_x_io_error);
+    if (previous != on_x_io_error) g_previous_io_handler = previous;
+  } else {
+    XSetIOErrorHandler(g_previous_io_handler);
+  }
+}
 
 std::unique_ptr<RenderContext> RenderContext::create(GLFWwindow* window) {
   // PLM_RENDER_CONNECTION=shared: draw with the GLFW context (troubleshooting,

@@ -14,6 +14,12 @@ struct GLFWwindow;
 
 namespace plm::experiment {
 
+// Makes `on_lost` (which must not return) Xlib's I/O error handler for every
+// X connection of the process, or restores the previous handler (nullptr).
+// Xlib's default handler calls exit(), which run on the two threads that
+// each hold a connection at once, crashes the process.
+void set_x_connection_lost_handler(void (*on_lost)());
+
 class RenderContext {
  public:
   // Call on the thread that will render. Never fails: falls back to GLFW.

@@ -17,6 +17,8 @@
 #include <thread>
 #include <tuple>
 
+#include <unistd.h>
+
 #include "experiment/gl/screen_painter.h"
 #include "stimuli/png.h"
 
@@ -185,6 +187,41 @@ struct Session {
       : set(s), config(c), scheduler(t), responder(r), options(w) {}
   // Session clock: monotonic seconds since the session's origin.
   double now() const { return std::chrono::duration<double>(Clock::now() - origin).count(); }
+};
+
+// The session whose window is open, for the X I/O error handler.
+std::atomic<Session*> g_live_session{nullptr};
+
+// Xlib's I/O error handler (the X server is gone): ends the session as
+// aborted with everything saved and exits; it must not return to Xlib. The
+// second thread to lose its connection waits here for the first to exit.
+[[noreturn]] void on_x_connection_lost() {
+  static std::atomic<bool> seen{false};
+  if (seen.exchange(true))
+    for (;;) pause();
+  std::fprintf(stderr, "plm-experiment: display: the connection to the X server was lost; ending the session\n");
+  int code = 1;
+  if (Session* S = g_live_session.load()) {
+    const double t = S->now();
+    // No thread holds the mutex across an X call, so this cannot deadlock.
+    std::lock_guard<std::mutex> lock(S->mutex);
+    if (!S->scheduler.finished()) S->scheduler.abort(t, "display_lost");
+    if (S->options.on_display_lost) code = S->options.on_display_lost();
+  }
+  std::fflush(nullptr);
+  _exit(code);
+}
+
+// Installs the handler for the life of one windowed session.
+struct XConnectionWatch {
+  explicit XConnectionWatch(Session& S) {
+    g_live_session = &S;
+    set_x_connection_lost_handler(on_x_connection_lost);
+  }
+  ~XConnectionWatch() {
+    set_x_connection_lost_handler(nullptr);
+    g_live_session = nullptr;
+  }
 };
 
 using AttemptKey = std::tuple<bool, int, int>;  // practice, trial, attempt
@@ -435,6 +472,7 @@ Result<int> run_windowed_session(const WindowOptions& options, const StimulusSet
   GlfwLibrary glfw;
   if (!glfw.ok) return display_error("cannot initialise GLFW (is a display available?)");
   Session S(set, config, scheduler, responder, options);
+  XConnectionWatch watch(S);
   auto win = open_window(options, "plm-experiment", &S.nominal_hz);
   if (!win) return win.error();
   S.window = *win;

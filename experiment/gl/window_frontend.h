@@ -30,6 +30,10 @@ struct WindowOptions {
   // Timing probe (tests): called on the input thread with the session time
   // logged for each click (mouse or synthetic), right before it is handled.
   std::function<void(double t_s)> on_click_logged;
+  // The connection to the X server was lost (the server died): called once,
+  // after the scheduler was aborted ("display_lost"), to record the end; the
+  // process then exits with the code it returns (Xlib cannot go on). Unset: exit 1.
+  std::function<int()> on_display_lost;
 };
 
 struct DisplayInfo {

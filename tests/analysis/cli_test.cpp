@@ -7,11 +7,13 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 
 #include <nlohmann/json.hpp>
 
 #include "cli_helpers.h"
+#include "plot/svg_check.h"
 #include "sim_study.h"
 
 namespace pa = plm::analysis;
@@ -348,4 +350,153 @@ TEST(CliIssue11, UnknownCommandHelpAndVersion) {
     EXPECT_EQ(r.code, 0);
     EXPECT_EQ(r.out, version) << args;
   }
+}
+
+// Item 16: a session whose attempts were answered by more than one responder
+// (a person's session resumed with --simulate) is left out by default and
+// reported with the other exclusions; --include-mixed counts it.
+TEST(CliSessions, SessionWithMixedRespondersIsExcludedAndReported) {
+  TempDir d;
+  const std::string a = good_session(d, "p1.sqlite", "P01"), b = good_session(d, "p2.sqlite", "P02");
+  const std::string mixed = good_session(d, "p3.sqlite", "P03");
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(mixed.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "UPDATE attempt SET responder = CASE WHEN trial <= 5 THEN 'person' ELSE 'simulated' END",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  const std::string inputs = q(a) + " " + q(b) + " " + q(mixed);
+  RunResult r = run_analyze(d, inputs + " --out " + q(d.file("out")));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("2 participants"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(1 sessions excluded)"), std::string::npos) << r.out;
+  const auto summary = nlohmann::json::parse(slurp(d.file("out/summary.json")));
+  ASSERT_EQ(summary["exclusions"].size(), 1u) << summary["exclusions"].dump();
+  EXPECT_EQ(summary["exclusions"][0]["participant"], "P03");
+  EXPECT_NE(summary["exclusions"][0]["reason"].get<std::string>().find("person, simulated"), std::string::npos);
+  EXPECT_NE(summary["exclusions"][0]["reason"].get<std::string>().find("--include-mixed"), std::string::npos);
+
+  RunResult all = run_analyze(d, inputs + " --include-mixed --out " + q(d.file("out-all")));
+  ASSERT_EQ(all.code, 0) << all.err;
+  EXPECT_NE(all.out.find("3 participants"), std::string::npos) << all.out;
+  EXPECT_NE(all.out.find("(0 sessions excluded)"), std::string::npos) << all.out;
+  EXPECT_NE(run_analyze(d, "--help").out.find("--include-mixed"), std::string::npos);
+}
+
+// Figures for a paper: every figure as SVG (valid XML whose axis titles are
+// real text), PDF and PNG; the heat map's PDF page, rasterised by pdftoppm,
+// holds the matrix's colours.
+TEST(CliFigures, EveryFigureIsSvgPdfAndPngWithAxisLabels) {
+  TempDir d;
+  std::vector<std::string> files;
+  for (int p = 0; p < 4; ++p) files.push_back(good_session(d, "P" + std::to_string(p) + ".sqlite", "P" + std::to_string(p)));
+  const std::string out = d.file("results");
+  ASSERT_EQ(run_analyze(d, q(d.path.string()) + " --out " + q(out)).code, 0);
+  const std::map<std::string, std::vector<std::string>> labels = {
+      {"heatmap", {"walker (first-component order)", "D = 1 - chosen/shown (dark = similar)", "W0"}},
+      {"membership", {"walker (first-component order)", "membership (share)"}},
+      {"mds", {"MDS dimension 1 (D)", "MDS dimension 2 (D)"}},
+      {"rt_histogram", {"response time (s)", "count (trials)"}},
+      {"coverage", {"times a pair was shown (trials)", "pairs"}}};
+  for (const auto& [stem, want] : labels) {
+    for (const char* ext : {".svg", ".pdf", ".png"}) EXPECT_TRUE(fs::exists(out + "/" + stem + ext)) << stem << ext;
+    const auto texts = plm::testing::svg_texts(out + "/" + stem + ".svg");
+    ASSERT_TRUE(texts.has_value()) << stem << ".svg is not a well-formed SVG";
+    for (const auto& w : want) EXPECT_TRUE(plm::testing::contains(*texts, w)) << stem << ": " << w;
+  }
+  const std::string html = slurp(out + "/report.html");
+  for (const char* caption : {"Figure 1.", "Figure 5.", "heatmap.svg", "id=\"methods\""})
+    EXPECT_NE(html.find(caption), std::string::npos) << caption;
+
+  if (std::string(PLM_PDFTOPPM).find("NOTFOUND") != std::string::npos) GTEST_SKIP() << "pdftoppm not installed";
+  const std::string page = d.file("heatmap-page");
+  ASSERT_EQ(std::system(("'" + std::string(PLM_PDFTOPPM) + "' -png -r 100 -singlefile '" + out + "/heatmap.pdf' '" + page + "'").c_str()), 0);
+  const std::string png = slurp(page + ".png");
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  EXPECT_GT(png.size(), 5000u);  // a drawn page, not a blank one
+}
+
+// Provenance: summary.json, matrix.json and the report say which build, which
+// command line, when, where and from which inputs (with SHA-256) they come.
+TEST(CliFigures, OutputsRecordProvenance) {
+  TempDir d;
+  const std::string a = good_session(d, "p1.sqlite", "P01"), b = good_session(d, "p2.sqlite", "P02");
+  const std::string out = d.file("out");
+  ASSERT_EQ(run_analyze(d, q(a) + " " + q(b) + " --seed 9 --out " + q(out)).code, 0);
+  // The revision the build was configured from (read-only git; "unknown" outside a checkout).
+  std::string rev = "unknown";
+  if (FILE* p = popen(("git -C '" + std::string(PLM_SOURCE_DIR) + "' rev-parse --short=12 HEAD 2>/dev/null").c_str(), "r")) {
+    char buf[64] = {};
+    if (std::fgets(buf, sizeof buf, p)) rev = std::string(buf).substr(0, 12);
+    if (pclose(p) != 0) rev = "unknown";
+  }
+  for (const char* f : {"summary.json", "matrix.json"}) {
+    const auto prov = nlohmann::json::parse(slurp(out + "/" + f))["provenance"];
+    ASSERT_TRUE(prov.is_object()) << f;
+    EXPECT_EQ(prov["tool"], "plm-analyze");
+    EXPECT_EQ(prov["git_revision"].get<std::string>().substr(0, rev.size()), rev) << f;
+    const std::string cmd = prov["command_line"];
+    EXPECT_NE(cmd.find("plm-analyze"), std::string::npos) << cmd;
+    EXPECT_NE(cmd.find("--seed 9 --out " + out), std::string::npos) << cmd;
+    EXPECT_EQ(prov["time_utc"].get<std::string>().back(), 'Z');
+    EXPECT_FALSE(prov["host"].get<std::string>().empty());
+    ASSERT_EQ(prov["inputs"].size(), 2u);
+    EXPECT_EQ(prov["inputs"][0]["path"], a);
+    EXPECT_EQ(prov["inputs"][0]["sha256"].get<std::string>().size(), 64u);
+    EXPECT_EQ(prov["seeds"]["bootstrap"], 11);
+  }
+  const auto summary = nlohmann::json::parse(slurp(out + "/summary.json"));
+  EXPECT_NE(summary["methods"].get<std::string>().find("2 participants"), std::string::npos) << summary["methods"];
+  const std::string html = slurp(out + "/report.html");
+  EXPECT_NE(html.find("id=\"provenance\""), std::string::npos);
+  EXPECT_NE(html.find("class=\"git-revision\">" + rev), std::string::npos);
+}
+
+// docs/figures.md's pandas and R snippets, run as they are printed, on a real
+// study: plm-analyze's outputs, its tidy export and plm-fit's table.
+TEST(CliFigures, DocsSnippetsLoadEveryOutput) {
+  const std::string fit_exe = std::string(PLM_BINARY_DIR) + "/metric/plm-fit";
+  if (!fs::exists(fit_exe)) GTEST_SKIP() << "plm-fit not built";
+  TempDir d;
+  const Eigen::MatrixXd planted = planted_two_groups(21, 14, 4);
+  fs::create_directories(d.file("sessions"));
+  for (int p = 0; p < 6; ++p) {
+    auto info = session_info("P" + std::to_string(p + 1), 21, 14);
+    info.walkers_json = paper_walkers_json();
+    ASSERT_EQ(write_session(d.file("sessions/P" + std::to_string(p + 1) + ".sqlite"), info,
+                            simulate_choices(planted, 1, 63, 0.08, 50 + p), 8, plm::schema::SessionStatus::completed,
+                            paper_walker_ids()),
+              "");
+  }
+  ASSERT_EQ(run_analyze(d, q(d.file("sessions")) + " --out " + q(d.file("results"))).code, 0);
+  ASSERT_EQ(run_analyze(d, "export " + q(d.file("sessions")) + " --csv " + q(d.file("trials.csv"))).code, 0);
+  ASSERT_EQ(std::system(("cd " + q(d.path.string()) + " && '" + fit_exe +
+                         "' --matrix results/matrix.json --out fit --cells angles-manhattan,positions-squared --starts 5 "
+                         "--samples 16 --bootstrap 5 --no-cv >fit.log 2>&1").c_str()),
+            0)
+      << slurp(d.file("fit.log"));
+  // The fenced blocks of the page, exactly as a reader copies them.
+  const std::string doc = slurp(std::string(PLM_SOURCE_DIR) + "/docs/figures.md");
+  auto block = [&](const std::string& lang) {
+    const size_t a = doc.find("```" + lang + "\n");
+    if (a == std::string::npos) return std::string();
+    const size_t from = a + lang.size() + 4;
+    return doc.substr(from, doc.find("```", from) - from);
+  };
+  const std::string py = block("python"), r = block("r");
+  ASSERT_FALSE(py.empty());
+  ASSERT_FALSE(r.empty());
+  std::ofstream(d.file("load.py")) << py;
+  std::ofstream(d.file("load.R")) << r;
+  const int py_rc = std::system(("cd " + q(d.path.string()) + " && '" + std::string(PLM_PYTHON3) +
+                                 "' load.py >py.out 2>&1").c_str());
+  EXPECT_EQ(py_rc, 0) << slurp(d.file("py.out"));
+  EXPECT_NE(slurp(d.file("py.out")).find("21 walkers, 6 participants"), std::string::npos) << slurp(d.file("py.out"));
+  if (std::system("command -v Rscript >/dev/null 2>&1") != 0) GTEST_SKIP() << "Rscript not installed: the R snippet is not run";
+  const int r_rc = std::system(("cd " + q(d.path.string()) + " && Rscript load.R >r.out 2>&1").c_str());
+  EXPECT_EQ(r_rc, 0) << slurp(d.file("r.out"));
+  EXPECT_NE(slurp(d.file("r.out")).find("21 walkers, 6 participants"), std::string::npos) << slurp(d.file("r.out"));
+  EXPECT_NE(slurp(d.file("r.out")).find("built from git"), std::string::npos);
 }

@@ -17,6 +17,9 @@
 #include <thread>
 
 #include "experiment/experiment_app.h"
+#include "experiment/session_log.h"
+#include "experiment/trial_plan.h"
+#include "process.h"
 #include "schema/session_db.h"
 
 extern char** environ;
@@ -479,4 +482,315 @@ TEST(PlmExperiment, SeedIsDecimalEvenWithLeadingZeros) {
   EXPECT_EQ(lines(bad.err), 1);
   EXPECT_NE(bad.err.find("--seed"), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(t.file("c.sqlite")));
+}
+
+// ---- hardening: sessions (start-up failures, one writer, responders, WAL, full disk) ----
+
+namespace {
+
+Exec run_with(const TempDir& t, const std::vector<std::string>& args, const proc::Options& o) {
+  Exec r;
+  pid_t pid = proc::spawn(kExe, args, t.file("stdout.txt"), t.file("stderr.txt"), o);
+  EXPECT_GT(pid, 0);
+  r.code = proc::wait_exit(pid);
+  r.out = slurp(t.file("stdout.txt"));
+  r.err = slurp(t.file("stderr.txt"));
+  return r;
+}
+
+std::vector<std::string> files_in(const TempDir& t) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(t.dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+bool has_event(const std::string& db, const std::string& kind) {
+  auto d = SessionDb::open_read_only(db);
+  if (!d.ok()) return false;
+  const auto events = d->events();
+  if (!events.ok()) return false;
+  for (const auto& e : *events)
+    if (e.kind == kind) return true;
+  return false;
+}
+
+size_t attempts_in(const std::string& db) {
+  auto d = SessionDb::open_read_only(db);
+  if (!d.ok()) return 0;
+  auto a = d->attempts();
+  return a.ok() ? a->size() : 0;
+}
+
+// A person's session as the window records it (mode window, no observer):
+// `n` trials answered by mouse through the scheduler, then quit (aborted).
+void person_session(const std::string& path, int n) {
+  using namespace plm::experiment;
+  StudyConfig c;
+  c.seed = 4;
+  const plm::StimulusSet set = *plm::open_stimulus_set("default21");
+  const auto plan = *make_study_plan(c, set.ids(), 4);
+  SessionInfo info;
+  info.uuid = new_uuid();
+  info.participant = "P";
+  info.seed = 4;
+  info.design = c.design;
+  info.config_json = to_json(c).dump();
+  info.mode = "window";
+  info.software_version = "test";
+  info.stimulus_set_name = set.name;
+  info.stimulus_set_hash = set.hash;
+  info.walkers_json = plm::walker_metadata(set).dump();
+  auto db = SessionDb::create(path, info, plan);
+  ASSERT_TRUE(db.ok()) << db.error().to_string();
+  SessionLog log(*db, "person");
+  TrialScheduler s(c, plan, log);
+  double t = 0;
+  s.start(t);
+  s.proceed(t += 2);
+  while (s.answered() < n) {
+    s.update(t += 1.0);  // fixation over
+    ASSERT_EQ(s.screen().kind, ScreenKind::trial);
+    s.frame_presented(t, 1 / 60.0);
+    s.select(0, t + 0.6, InputMethod::mouse);
+    s.select(1, t += 1.1, InputMethod::mouse);
+  }
+  s.abort(t += 0.5, "quit");
+  ASSERT_TRUE(db->set_status(SessionStatus::aborted, utc_now_iso8601()).ok());
+}
+
+}  // namespace
+
+// Item 14: a session that cannot start (no display) creates nothing, and the
+// corrected rerun is not refused.
+TEST(PlmExperimentSessions, StartupFailureLeavesNoDatabaseAndTheRerunIsNotRefused) {
+  TempDir t;
+  const std::string db = t.file("p.sqlite");
+  proc::Options no_display;
+  no_display.unset_env = {"DISPLAY", "WAYLAND_DISPLAY"};
+  Exec r = run_with(t, {"--participant", "P", "--db", db, "--simulate", kObserver}, no_display);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  // "display: cannot initialise GLFW ..." (or, built without the GUI, "no window front end").
+  EXPECT_TRUE(r.err.find("display") != std::string::npos || r.err.find("window") != std::string::npos) << r.err;
+  EXPECT_EQ(files_in(t), (std::vector<std::string>{"stderr.txt", "stdout.txt"})) << "a file was left behind";
+  Exec again = run(t, {"--participant", "P", "--db", db, "--headless", "--simulate", kObserver});
+  EXPECT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(SessionDb::open_read_only(db)->session()->status, SessionStatus::completed);
+}
+
+// Item 14: a resume that cannot open its window leaves the session as it was.
+TEST(PlmExperimentSessions, ResumeThatCannotStartKeepsTheSessionAsItWas) {
+  TempDir t;
+  const std::string db = t.file("p.sqlite");
+  person_session(db, 2);
+  const auto before = *SessionDb::open_read_only(db)->session();
+  const size_t events = SessionDb::open_read_only(db)->events()->size();
+  proc::Options no_display;
+  no_display.unset_env = {"DISPLAY", "WAYLAND_DISPLAY"};
+  Exec r = run_with(t, {"--db", db, "--resume"}, no_display);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  auto after = SessionDb::open_read_only(db);
+  EXPECT_EQ(after->session()->status, SessionStatus::aborted);
+  EXPECT_EQ(after->session()->ended_at, before.ended_at);
+  EXPECT_EQ(after->events()->size(), events);
+  EXPECT_EQ(after->attempts()->size(), 2u);
+  EXPECT_FALSE(fs::exists(db + ".lock"));
+}
+
+// Item 14: a database whose session never showed a screen (killed while the
+// window opened) does not block; it is moved aside, not deleted.
+TEST(PlmExperimentSessions, NeverStartedSessionDoesNotBlockANewOne) {
+  TempDir t;
+  const std::string db = t.file("p.sqlite");
+  {
+    SessionInfo info;
+    info.uuid = new_uuid();
+    info.participant = "P";
+    info.design = "random";
+    info.config_json = "{}";
+    info.mode = "window";
+    info.software_version = "test";
+    info.stimulus_set_name = "default21";
+    info.stimulus_set_hash = "x";
+    ASSERT_TRUE(SessionDb::create(db, info, {}).ok());
+  }
+  Exec r = run(t, {"--participant", "P", "--db", db, "--headless", "--simulate", kObserver});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("never started"), std::string::npos) << r.err;
+  EXPECT_EQ(SessionDb::open_read_only(db)->session()->status, SessionStatus::completed);
+  int backups = 0;
+  for (const auto& name : files_in(t)) backups += name.rfind("p.sqlite.bak-", 0) == 0;
+  EXPECT_EQ(backups, 1);
+}
+
+// Item 15: a second process on a live session's database is refused with a
+// line naming the running one; the live session is not marked crashed, and
+// after it ends, --resume continues it without a collision.
+TEST(PlmExperimentSessions, SecondWriterIsRefusedNamingTheRunningOne) {
+  TempDir t;
+  const std::string db = t.file("s.sqlite");
+  std::string obs = observer(t, 0.0, 6);
+  const pid_t first = proc::spawn(kExe, {"--participant", "S", "--db", db, "--headless", "--simulate", obs,
+                                         "--realtime", "--time-scale", "5"},
+                                  t.file("first.out"), t.file("first.err"));
+  ASSERT_GT(first, 0);
+  ASSERT_TRUE(proc::poll_until([&] { return attempts_in(db) >= 1; }, 120)) << slurp(t.file("first.err"));
+  for (std::vector<std::string> extra : {std::vector<std::string>{}, {"--resume"}, {"--force"}}) {
+    std::vector<std::string> args = {"--participant", "S", "--db", db, "--headless", "--simulate", obs};
+    args.insert(args.end(), extra.begin(), extra.end());
+    Exec second = run(t, args);
+    EXPECT_EQ(second.code, 2) << second.err;
+    EXPECT_EQ(lines(second.err), 1) << second.err;
+    EXPECT_NE(second.err.find("in use by another plm-experiment (pid " + std::to_string(first)), std::string::npos)
+        << second.err;
+  }
+  EXPECT_EQ(SessionDb::open_read_only(db)->session()->status, SessionStatus::running);
+  EXPECT_FALSE(has_event(db, "crashed"));
+  kill(first, SIGTERM);
+  EXPECT_EQ(proc::wait_exit(first), 3) << slurp(t.file("first.err"));
+  Exec resumed = run(t, {"--db", db, "--headless", "--simulate", obs, "--resume"});
+  EXPECT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_EQ(answered(*SessionDb::open_read_only(db)->attempts()), 63);
+  EXPECT_FALSE(fs::exists(db + ".lock"));
+}
+
+// Item 16: a person's session resumed with --simulate is refused (nothing
+// changes); with --mix-responders it goes on, and every attempt says who answered.
+TEST(PlmExperimentSessions, ResumeWithAnotherResponderIsRefusedUnlessAskedFor) {
+  TempDir t;
+  const std::string db = t.file("p.sqlite");
+  person_session(db, 2);
+  const std::string before = slurp(db);
+  Exec r = run(t, {"--db", db, "--headless", "--simulate", kObserver, "--resume"});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("answered by a person"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--mix-responders"), std::string::npos) << r.err;
+  EXPECT_EQ(SessionDb::open_read_only(db)->session()->status, SessionStatus::aborted);
+  EXPECT_EQ(attempts_in(db), 2u);
+  EXPECT_EQ(slurp(db), before);
+
+  Exec mixed = run(t, {"--db", db, "--headless", "--simulate", kObserver, "--resume", "--mix-responders"});
+  ASSERT_EQ(mixed.code, 0) << mixed.err;
+  auto d = SessionDb::open_read_only(db);
+  EXPECT_EQ(d->session()->responders, (std::vector<std::string>{"person", "simulated"}));
+  const auto all = *d->attempts();
+  EXPECT_EQ(answered(all), 63);
+  for (const auto& a : all) EXPECT_EQ(a.responder, a.trial <= 2 ? "person" : "simulated") << a.trial;
+  EXPECT_TRUE(has_event(db, "mixed_responders"));
+}
+
+// Item 18: a killed session's file alone (what a lab copies, without the
+// -wal) holds every attempt committed before the kill.
+TEST(PlmExperimentSessions, KilledSessionFileAloneHoldsItsCommittedAttempts) {
+  TempDir t;
+  const std::string db = t.file("k.sqlite");
+  const pid_t pid = proc::spawn(kExe, {"--participant", "K", "--db", db, "--headless", "--simulate",
+                                       observer(t, 0.1, 5), "--realtime", "--time-scale", "20"},
+                                t.file("k.out"), t.file("k.err"));
+  ASSERT_TRUE(proc::poll_until([&] { return attempts_in(db) >= 5; }, 120)) << slurp(t.file("k.err"));
+  kill(pid, SIGKILL);
+  EXPECT_EQ(proc::wait_exit(pid), 128 + SIGKILL);
+  ASSERT_TRUE(fs::exists(db + "-wal"));
+  const size_t with_wal = attempts_in(db);
+  fs::create_directories(t.dir / "copy");
+  const std::string copy = (t.dir / "copy" / "k.sqlite").string();
+  fs::copy_file(db, copy);
+  auto c = SessionDb::open_read_only(copy);
+  ASSERT_TRUE(c.ok()) << c.error().to_string();
+  EXPECT_EQ(c->attempts()->size(), with_wal);
+  EXPECT_EQ(c->session()->status, SessionStatus::running);
+}
+
+// Item 20: a session whose plan ran out says it cannot be continued (no
+// --resume hint), and --resume on it is refused with the reason.
+TEST(PlmExperimentSessions, PlanExhaustedSessionSaysItCannotBeContinued) {
+  TempDir t;
+  t.write("short.json", R"({"trials": 2})");
+  // Every response time is about e^10 s, beyond the limit: nobody ever answers.
+  const std::string never = t.write("never-observer.json", R"({"truth": {"kind": "style"}, "rt_log_mean": 10,
+    "rt_log_sd": 0.1, "timeout_rate": 0, "seed": 1})");
+  const std::string db = t.file("x.sqlite");
+  Exec r = run(t, {"--participant", "X", "--db", db, "--config", t.file("short.json"), "--headless", "--simulate", never});
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.out.find("aborted: 0 of 2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cannot be continued"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("--resume"), std::string::npos) << r.out;
+  EXPECT_TRUE(has_event(db, "plan_exhausted"));
+  const std::string before = slurp(db);
+  for (std::vector<std::string> extra : {std::vector<std::string>{}, {"--resume"}}) {
+    std::vector<std::string> args = {"--participant", "X", "--db", db, "--headless", "--simulate", never};
+    args.insert(args.end(), extra.begin(), extra.end());
+    Exec again = run(t, args);
+    EXPECT_EQ(again.code, 2) << again.err;
+    EXPECT_EQ(lines(again.err), 1) << again.err;
+    EXPECT_NE(again.err.find("plan"), std::string::npos) << again.err;
+    EXPECT_EQ(again.err.find("use --resume"), std::string::npos) << again.err;
+  }
+  EXPECT_EQ(slurp(db), before);
+}
+
+// Item 20: the disk fills up mid-session (a file-size limit makes every write
+// beyond it fail, as ENOSPC would): what stdout says, the hint and the status
+// in the database agree, and after the "disk" is freed --resume completes it.
+TEST(PlmExperimentSessions, FullDiskStateMessageAndHintAgree) {
+  TempDir t;
+  const std::string obs = observer(t, 0.1, 2);
+  ASSERT_EQ(run(t, {"--participant", "F", "--db", t.file("ref.sqlite"), "--headless", "--simulate", obs, "--seed", "3"}).code, 0);
+  const auto full_size = static_cast<long long>(fs::file_size(t.file("ref.sqlite")));
+  proc::Options limit;
+  limit.file_size_limit = full_size - 5 * 4096;  // room for the start, not for the whole session
+  const std::string db = t.file("f.sqlite");
+  Exec r = run_with(t, {"--participant", "F", "--db", db, "--headless", "--simulate", obs, "--seed", "3"}, limit);
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  auto d = SessionDb::open_read_only(db);
+  ASSERT_TRUE(d.ok()) << d.error().to_string();
+  const SessionStatus status = d->session()->status;
+  const size_t kept = d->attempts()->size();
+  EXPECT_GT(kept, 0u);
+  EXPECT_LT(answered(*d->attempts()), 63);
+  if (status == SessionStatus::running) {
+    EXPECT_NE(r.out.find("still says running"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find(" aborted:"), std::string::npos) << r.out;
+  } else {
+    EXPECT_EQ(status, SessionStatus::aborted);
+    EXPECT_NE(r.out.find(" aborted:"), std::string::npos) << r.out;
+  }
+  EXPECT_NE(r.out.find("--resume"), std::string::npos) << r.out;
+  Exec resumed = run(t, {"--db", db, "--headless", "--simulate", obs, "--resume"});
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_EQ(answered(*SessionDb::open_read_only(db)->attempts()), 63);
+}
+
+// Item 25: "--version" names the tool; --seed takes the forms plm-analyze
+// takes (plain decimal, leading zeros; no sign, hex or junk); a mistyped
+// option names the closest one; --help shows the defaults.
+TEST(PlmExperimentSessions, VersionSeedFormsSuggestionsAndHelpDefaults) {
+  TempDir t;
+  Exec v = run(t, {"--version"});
+  EXPECT_EQ(v.code, 0);
+  EXPECT_EQ(v.out.rfind("plm-experiment ", 0), 0u) << v.out;
+  EXPECT_EQ(lines(v.out), 1) << v.out;
+  for (const std::string bad : {"-1", "0x10", "1e3", " 7", "9223372036854775808"}) {
+    Exec r = run(t, {"--participant", "P", "--db", t.file("s.sqlite"), "--headless", "--simulate", kObserver,
+                     "--seed", bad});
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_EQ(lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("--seed: '" + bad + "' is not a whole number"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(t.file("s.sqlite"))) << bad;
+  }
+  ASSERT_EQ(run(t, {"--participant", "P", "--db", t.file("s.sqlite"), "--headless", "--simulate", kObserver,
+                    "--seed", "007"}).code, 0);
+  EXPECT_EQ(SessionDb::open_read_only(t.file("s.sqlite"))->session()->seed, 7);
+  Exec typo = run(t, {"--participant", "P", "--db", t.file("x.sqlite"), "--headles", "--simulate", kObserver});
+  EXPECT_EQ(typo.code, 2);
+  EXPECT_EQ(lines(typo.err), 1) << typo.err;
+  EXPECT_NE(typo.err.find("unknown option '--headles' (did you mean '--headless'?)"), std::string::npos) << typo.err;
+  Exec h = run(t, {"--help"});
+  EXPECT_EQ(h.code, 0);
+  EXPECT_NE(h.out.find("--stimuli TEXT=default21"), std::string::npos) << h.out;
+  EXPECT_NE(h.out.find("=0"), std::string::npos) << h.out;
+  EXPECT_NE(h.out.find("--mix-responders"), std::string::npos) << h.out;
 }

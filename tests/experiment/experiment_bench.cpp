@@ -69,7 +69,7 @@ void BM_29Sessions_SessionDb(benchmark::State& state) {
       auto created = plm::schema::SessionDb::create((dir / (std::to_string(run++) + ".sqlite")).string(), info, plan);
       if (!created) std::abort();
       plm::schema::SessionDb db = std::move(*created);
-      SessionLog log(db);
+      SessionLog log(db, "simulated");
       one_session("random", k + 1, log);
     }
   }

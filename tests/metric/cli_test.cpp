@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "metric/metric.h"
+#include "plot/svg_check.h"
 #include "stimuli/stimulus_set.h"
 
 namespace {
@@ -322,3 +323,67 @@ TEST(PlmFitCli, StimulusSetWithWrongTypesIsRefusedWithOneLine) {
 
 }  // namespace
 
+
+namespace {
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Figures, the HTML table and provenance of a fit: every figure as SVG with its
+// axis labels as text, PDF and PNG; the table is a sortable HTML table with
+// flags and their legend; table.json and every metric file name the build,
+// the command line and the inputs.
+TEST(PlmFitCli, ReportHasFiguresHtmlTableAndProvenance) {
+  const fs::path p = temp("prov-matrix.json");
+  write(p, valid_matrix().dump());
+  const fs::path out = temp("fit-prov");
+  const CliRun r = run("--stimuli default21 --matrix " + p.string() + " --out " + out.string() +
+                       " --cells angles-manhattan,positions-power --starts 5 --samples 16 --bootstrap 5 --seed 3");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // The maps of the perceived most different pair sit in figures/maps/<a>-<b>/.
+  fs::path pair;
+  for (const auto& e : fs::directory_iterator(out / "figures/maps")) pair = fs::relative(e.path(), out);
+  ASSERT_FALSE(pair.empty());
+  for (const std::string& stem : {std::string("figures/scatter-angles-manhattan"), std::string("figures/weights-positions-power"),
+                                 (pair / "positions").string(), (pair / "positions-thigh").string()})
+    for (const char* ext : {".svg", ".pdf", ".png"}) EXPECT_TRUE(fs::exists(out / (stem + ext))) << stem << ext;
+  const auto scatter = plm::testing::svg_texts((out / "figures/scatter-angles-manhattan.svg").string());
+  ASSERT_TRUE(scatter.has_value());
+  for (const char* t : {"model prediction of D", "perceived D = 1 - chosen/shown", "identity (perfect model)"})
+    EXPECT_TRUE(plm::testing::contains(*scatter, t)) << t;
+  const auto weights = plm::testing::svg_texts((out / "figures/weights-positions-power.svg").string());
+  ASSERT_TRUE(weights.has_value());
+  EXPECT_TRUE(plm::testing::contains(*weights, "weight group"));
+  EXPECT_TRUE(plm::testing::contains(*weights, "weight (per m)"));
+  const auto map = plm::testing::svg_texts((out / pair / "positions.svg").string());
+  ASSERT_TRUE(map.has_value());
+  EXPECT_TRUE(plm::testing::contains(*map, "summed position difference (m)"));
+  const std::string a = pair.filename().string().substr(0, pair.filename().string().find('-'));
+  EXPECT_TRUE(plm::testing::contains(*map, "phase sample of " + a + " (samples)")) << a;
+
+  const std::string html = read_all(out / "report.html");
+  for (const char* s : {"<table class=\"fit sortable\"", "<tr class=\"best\">", "class=\"flag", "Flags:",
+                        "addEventListener('click'", "id=\"methods\"", "id=\"provenance\""})
+    EXPECT_NE(html.find(s), std::string::npos) << s;
+  EXPECT_EQ(html.find("<pre>"), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+
+  const nlohmann::json table = nlohmann::json::parse(read_all(out / "table.json"));
+  const auto metric = nlohmann::json::parse(read_all(out / "metrics/angles-manhattan.json"));
+  for (const nlohmann::json& prov : {table["provenance"], metric["fit"]["provenance"]}) {
+    ASSERT_TRUE(prov.is_object()) << prov.dump();
+    EXPECT_EQ(prov["tool"], "plm-fit");
+    EXPECT_FALSE(prov["git_revision"].get<std::string>().empty());
+    EXPECT_NE(prov["command_line"].get<std::string>().find("--matrix " + p.string()), std::string::npos);
+    ASSERT_EQ(prov["inputs"].size(), 1u);  // default21 is built in, not a file
+    EXPECT_EQ(prov["inputs"][0]["path"], p.string());
+    EXPECT_EQ(prov["seeds"]["seed"], 3);
+  }
+  EXPECT_TRUE(plm::Metric::load((out / "metrics/angles-manhattan.json").string()).ok());
+}
+
+}  // namespace

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 namespace fs = std::filesystem;
 using namespace plm::schema;
@@ -390,7 +391,14 @@ TEST(SessionDbReadOnly, WalBesideTheFileIsRead) {
   TempDir t;
   auto writer = SessionDb::create(t.file("s.sqlite"), make_info("P"), make_plan(3));
   ASSERT_TRUE(writer.ok());
+  // A reader holding a snapshot keeps the checkpoints from copying the new
+  // attempts into the file: they stay in the -wal only (as in files of older builds).
+  sqlite3* reader = nullptr;
+  ASSERT_EQ(sqlite3_open(t.file("s.sqlite").c_str(), &reader), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(reader, "BEGIN; SELECT count(*) FROM attempt;", nullptr, nullptr, nullptr), SQLITE_OK);
   for (int k = 1; k <= 3; ++k) ASSERT_TRUE(writer->append_attempt(make_attempt(k, 1, Outcome::answered)).ok());
+  sqlite3_exec(reader, "COMMIT", nullptr, nullptr, nullptr);
+  sqlite3_close(reader);
   const fs::path ro = t.dir / "share";
   fs::create_directories(ro);
   const std::string f = (ro / "s.sqlite").string();
@@ -417,4 +425,116 @@ TEST(SessionDbReadOnly, WalBesideTheFileIsRead) {
   if (geteuid() != 0) {
     EXPECT_EQ(names_in(ro), (std::set<std::string>{"s.sqlite", "s.sqlite-wal"}));
   }
+}
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool exec_ok(sqlite3* db, const std::string& sql) {
+  char* msg = nullptr;
+  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &msg);
+  if (msg) ADD_FAILURE() << msg;
+  sqlite3_free(msg);
+  return rc == SQLITE_OK;
+}
+
+// An attempt row as schema version 1 stored it (no responder column).
+std::string v1_attempt(int trial, const std::string& outcome, const std::string& method) {
+  const bool answered = outcome == "answered";
+  return "INSERT INTO attempt (session_uuid, practice, trial, attempt, slot, top_left, top_right, bottom_left,"
+         " bottom_right, phase_top_left, phase_top_right, phase_bottom_left, phase_bottom_right, outcome, chosen_1,"
+         " chosen_2, input_method, ended_at) VALUES ('u1', 0, " + std::to_string(trial) + ", 1, " +
+         std::to_string(trial) + ", 'M1', 'M2', 'F1', 'F2', 0, 0, 0, 0, '" + outcome + "', " +
+         (answered ? "'M1', 'M2', '" + method + "'" : "NULL, NULL, NULL") + ", 'now');";
+}
+
+}  // namespace
+
+// A file of schema version 1 (before attempt.responder), written with the
+// version-1 migration itself: it opens read-only without being changed, its
+// attempts get a responder (a person's session resumed with --simulate shows
+// as mixed), and opening it for appending migrates it on disk.
+TEST(SessionDbMigration, Version1FileOpensWithRespondersDerived) {
+  TempDir t;
+  const std::string f = t.file("v1.sqlite");
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(f.c_str(), &db), SQLITE_OK);
+    ASSERT_TRUE(exec_ok(db, read_text(PLM_SOURCE_DIR "/schema/migrations/001_initial.sql")));
+    ASSERT_TRUE(exec_ok(db, "INSERT INTO session (uuid, participant, started_at, status, seed, design, config, mode,"
+                            " software_version, stimulus_set_name, stimulus_set_hash, walkers) VALUES ('u1', 'P',"
+                            " 'now', 'aborted', 1, 'random', '{}', 'window', 'old', 'default21', 'h', '[]');"));
+    ASSERT_TRUE(exec_ok(db, v1_attempt(1, "answered", "mouse") + v1_attempt(2, "timeout", "") +
+                                v1_attempt(3, "answered", "simulated") + "PRAGMA user_version=1;"));
+    sqlite3_close(db);
+  }
+  const std::string before = read_text(f);
+  {
+    auto db = SessionDb::open_read_only(f);
+    ASSERT_TRUE(db.ok()) << db.error().to_string();
+    EXPECT_EQ(db->schema_version(), latest_schema_version());
+    const auto a = *db->attempts();
+    ASSERT_EQ(a.size(), 3u);
+    EXPECT_EQ(a[0].responder, "person");
+    EXPECT_EQ(a[1].responder, "person");
+    EXPECT_EQ(a[2].responder, "simulated");
+    EXPECT_EQ(db->session()->responders, (std::vector<std::string>{"person", "simulated"}));
+  }
+  EXPECT_EQ(read_text(f), before);
+  {
+    auto db = SessionDb::open_for_append(f);
+    ASSERT_TRUE(db.ok()) << db.error().to_string();
+    AttemptRecord next = make_attempt(4, 1, Outcome::answered);
+    next.responder = "simulated";
+    ASSERT_TRUE(db->append_attempt(next).ok());
+  }
+  auto db = SessionDb::open_read_only(f);
+  EXPECT_EQ(db->schema_version(), 2);
+  EXPECT_EQ(db->attempts()->back().responder, "simulated");
+}
+
+// Every committed write is checkpointed: the file alone, copied while the
+// writer is still connected (a crash), holds the session and every attempt.
+TEST(SessionDbCheckpoint, FileAloneHoldsEveryCommittedAttempt) {
+  TempDir t;
+  auto writer = SessionDb::create(t.file("s.sqlite"), make_info("P"), make_plan(3));
+  ASSERT_TRUE(writer.ok());
+  for (int k = 1; k <= 3; ++k) ASSERT_TRUE(writer->append_attempt(make_attempt(k, 1, Outcome::answered)).ok());
+  ASSERT_TRUE(fs::exists(t.file("s.sqlite-wal")));
+  fs::create_directories(t.dir / "copy");
+  const std::string copy = (t.dir / "copy" / "s.sqlite").string();
+  fs::copy_file(t.file("s.sqlite"), copy);
+  auto db = SessionDb::open_read_only(copy, SessionDb::ReadAccess::immutable);
+  ASSERT_TRUE(db.ok()) << db.error().to_string();
+  EXPECT_EQ(db->attempts()->size(), 3u);
+  EXPECT_EQ(db->plan()->size(), 4u);
+}
+
+// A file whose data is all in its -wal, copied without it: the error says
+// that the -wal is missing (not just "no tables").
+TEST(SessionDbCheckpoint, FileWithoutItsWalSaysTheWalIsMissing) {
+  TempDir t;
+  const std::string f = t.file("s.sqlite");
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(f.c_str(), &db), SQLITE_OK);
+  ASSERT_TRUE(exec_ok(db, "PRAGMA journal_mode=WAL; PRAGMA wal_autocheckpoint=0;"
+                          "CREATE TABLE session (uuid TEXT); PRAGMA user_version=1;"));
+  fs::create_directories(t.dir / "copy");
+  const std::string copy = (t.dir / "copy" / "s.sqlite").string();
+  fs::copy_file(f, copy);
+  sqlite3_close(db);
+  auto r = SessionDb::open_read_only(copy);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("s.sqlite-wal, which is missing"), std::string::npos) << r.error().to_string();
+  // The control: an empty file (never in WAL mode) is only "not a plm session database".
+  std::ofstream(t.file("plain.sqlite")).close();
+  auto plain = SessionDb::open_read_only(t.file("plain.sqlite"));
+  ASSERT_FALSE(plain.ok());
+  EXPECT_EQ(plain.error().message.find("missing"), std::string::npos);
 }

@@ -138,7 +138,7 @@ TEST(JointMap, JsonMapAndItsErrors) {
   EXPECT_EQ(err(R"({"pelvis":3})"), "lab.json:key pelvis: value must be a source joint name");
   EXPECT_EQ(err(R"({"pelvis":"R"})"), "lab.json:key thigh_l: missing (the root and both legs are required)");
   EXPECT_EQ(err("[1,2]").rfind("lab.json: a joint map must be a JSON object", 0), 0u);
-  EXPECT_EQ(err("{\"pelvis\": ").rfind("lab.json:byte ", 0), 0u) << err("{\"pelvis\": ");
+  EXPECT_EQ(err("{\"pelvis\": ").rfind("lab.json:line 1, column ", 0), 0u) << err("{\"pelvis\": ");
 
   // From a file; a missing file names itself.
   const auto path = std::filesystem::temp_directory_path() / "plm_joint_map_test.json";

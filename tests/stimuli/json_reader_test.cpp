@@ -37,13 +37,13 @@ TEST(ReadJsonFile, NamesWhatIsWrongWithTheFile) {
   EXPECT_EQ(missing.error().message, "no such manifest");
   auto dir = read_json_file(s.dir.string(), "manifest");
   ASSERT_FALSE(dir.ok());
-  EXPECT_EQ(dir.error().message, "is a directory, expected a manifest");
+  EXPECT_EQ(dir.error().message, "a directory, expected a manifest");
   // A FIFO would block a reader forever: refused before opening.
   const std::string fifo = (s.dir / "pipe.json").string();
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   auto pipe = read_json_file(fifo, "manifest");
   ASSERT_FALSE(pipe.ok());
-  EXPECT_EQ(pipe.error().message, "not a regular file, expected a manifest");
+  EXPECT_EQ(pipe.error().message, "a FIFO (named pipe), expected a manifest");
   auto big = read_json_file(s.write("big.json", std::string(4 << 20, ' ') + "{}"), "manifest", 1 << 20);
   ASSERT_FALSE(big.ok());
   EXPECT_NE(big.error().message.find("larger than the 1 MiB"), std::string::npos) << big.error().message;

@@ -1,11 +1,12 @@
 // Motion maps: hand-computed distances, invariance to where and which way the walker is,
-// valleys one period apart, the rendered picture and PNG output.
+// valleys one period apart, the figure writer a tool installs and the plain PNG.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <optional>
 
 #include "stimuli/motion_map.h"
 #include "stimuli/png.h"
@@ -91,37 +92,22 @@ TEST(MotionMap, ValleysOnePeriodApart) {
   }
 }
 
-TEST(MotionMap, RenderedPictureDarkOnValleysAndLinesDrawn) {
+TEST(MotionMap, WriterInstalledByTheToolGetsMapPathAndLines) {
   Eigen::MatrixXd M(4, 4);
   M << 0, 1, 2, 3, 1, 0, 1, 2, 2, 1, 0, 1, 3, 2, 1, 0;
-  const RgbImage plain = render_motion_map(M);
-  ASSERT_EQ(plain.width, 512);  // 4 frames enlarged to 128 px each
-  ASSERT_EQ(plain.height, 512);
-  auto px = [](const RgbImage& img, int x, int y) {
-    const size_t o = 3 * (static_cast<size_t>(y) * img.width + x);
-    return std::array<int, 3>{img.rgb[o], img.rgb[o + 1], img.rgb[o + 2]};
-  };
-  auto luma = [](std::array<int, 3> c) { return 0.3 * c[0] + 0.59 * c[1] + 0.11 * c[2]; };
-  EXPECT_LT(luma(px(plain, 64, 64)), luma(px(plain, 64 + 128, 64)));  // diagonal darker
-  EXPECT_LT(luma(px(plain, 64 + 128, 64)), luma(px(plain, 64 + 384, 64)));
-  const RgbImage lined = render_motion_map(M, {2.0, 1.0});
-  // Row 64 is frame 0.5: the period line at column 2.5 (pixel 320) is blue, the blend line red.
-  EXPECT_EQ(px(lined, 320, 64), (std::array<int, 3>{40, 90, 255}));
-  EXPECT_EQ(px(lined, 192, 64), (std::array<int, 3>{255, 40, 40}));
-  EXPECT_EQ(px(lined, 64, 64), px(plain, 64, 64));
-}
-
-TEST(Colormap, OrderedByLightness) {
-  double prev = -1;
-  for (double t = 0; t <= 1.0001; t += 0.05) {
-    const auto c = colormap(t);
-    const double l = 0.3 * c[0] + 0.59 * c[1] + 0.11 * c[2];
-    EXPECT_GT(l, prev) << t;
-    prev = l;
-  }
-  EXPECT_EQ(colormap(-3), colormap(0));
-  EXPECT_EQ(colormap(7), colormap(1));
-  EXPECT_EQ(colormap(std::nan("")), colormap(0));
+  std::string seen_path;
+  std::optional<double> seen_period;
+  Eigen::Index seen_rows = 0;
+  set_motion_map_writer([&](const Eigen::MatrixXd& m, const std::string& path, const MotionMapLines& lines) -> Status {
+    seen_rows = m.rows(), seen_path = path, seen_period = lines.period_frames;
+    return Ok{};
+  });
+  EXPECT_TRUE(write_motion_map_png(M, "map.png", {2.0, {}}).ok());
+  set_motion_map_writer({});  // back to the plain PNG for the other tests
+  EXPECT_EQ(seen_rows, 4);
+  EXPECT_EQ(seen_path, "map.png");
+  ASSERT_TRUE(seen_period.has_value());
+  EXPECT_EQ(*seen_period, 2.0);
 }
 
 TEST(Png, WritesValidFileAndRefusesBadInput) {
@@ -134,7 +120,7 @@ TEST(Png, WritesValidFileAndRefusesBadInput) {
   const unsigned char signature[8] = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a};
   EXPECT_TRUE(std::equal(signature, signature + 8, bytes.begin()));
   auto be32 = [&](size_t o) { return (bytes[o] << 24) | (bytes[o + 1] << 16) | (bytes[o + 2] << 8) | bytes[o + 3]; };
-  EXPECT_EQ(be32(16), 200);  // IHDR width: columns (scale 1 for a 300-frame map)
+  EXPECT_EQ(be32(16), 200);  // IHDR width: columns, one pixel per frame pair
   EXPECT_EQ(be32(20), 300);  // IHDR height: rows
   std::remove(path.c_str());
 

@@ -10,6 +10,9 @@
 #include <string>
 #include <sys/wait.h>
 
+#include "../stimuli/synthetic_bvh.h"
+#include "stimuli/gait_loop.h"
+#include "stimuli/mannequin.h"
 #include "stimuli/procedural_walker.h"
 #include "stimuli/stimulus_set.h"
 
@@ -158,7 +161,7 @@ TEST(PlmStimuliTool, BadManifestsExitTwoWithOneLine) {
   auto bake = [&](const std::string& manifest_text) {
     return s.run("bake --manifest " + q(s.write("m.json", manifest_text)) + " --out " + q(s.path("out.json")));
   };
-  expect_one_line_error(bake("{\"walkers\": ["), "m.json:byte");
+  expect_one_line_error(bake("{\"walkers\": ["), "m.json:line 1, column 13: not valid JSON");
   expect_one_line_error(bake(R"({"walkers": [{"file": "a.bvh"}]})"), "m.json:key walkers[0].id: missing");
   expect_one_line_error(bake(R"({"walkers": [{"id": ["A"], "file": "a.bvh"}]})"), "m.json:key walkers[0].id");
   expect_one_line_error(bake(R"({"walkers": [{"id": "A", "file": "a.bvh", "units": "feet"}]})"),
@@ -175,7 +178,7 @@ TEST(PlmStimuliTool, BadManifestsExitTwoWithOneLine) {
   s.write("map.json", R"({"pelvis": "no_such_joint"})");
   expect_one_line_error(bake(R"({"walkers": [{"id": "A", "file": "chain.bvh", "joint_map": "map.json"}]})"), "map.json");
   expect_one_line_error(s.run("bake --manifest " + q(s.path("absent.json")) + " --out " + q(s.path("o.json"))),
-                        "absent.json: cannot open manifest");
+                        "absent.json: no such manifest");
   EXPECT_FALSE(fs::exists(s.path("out.json")));
 }
 
@@ -275,6 +278,156 @@ TEST(PlmStimuliTool, BakeReportsEveryRefusedWalkerAndKeepsGoingOnRequest) {
   r = s.run("bake --keep-going --manifest " + q(none) + " --out " + q(s.path("none_out.json")));
   expect_one_line_error(r, "broken.bvh:line");
   EXPECT_FALSE(fs::exists(s.path("none_out.json")));
+}
+
+}  // namespace
+
+namespace {
+
+// ---- Motion input hardening: implausible takes, motion-map import options, non-regular files,
+// glitches inside loops ------------------------------------------------------------------------
+
+// The synthetic walk's joint names with a prefix no convention knows, and the map that names them.
+plm::testing_bvh::SyntheticBvhOptions odd_names(bool z_up) {
+  plm::testing_bvh::SyntheticBvhOptions o;
+  o.z_up = z_up;
+  for (const std::string& n : plm::testing_bvh::cmu_mb_names()) o.rename[n] = "bone_" + n;
+  return o;
+}
+
+std::string odd_names_map(bool swap_legs = false) {
+  const auto& names = plm::testing_bvh::cmu_mb_names();
+  const auto& m = plm::mannequin_skeleton().names;
+  std::string json = "{";
+  for (size_t j = 0; j < names.size(); ++j) {
+    std::string src = names[j];
+    if (swap_legs && j >= plm::mannequin_joint::thigh_l)
+      src = src.rfind("Left", 0) == 0 ? "Right" + src.substr(4) : "Left" + src.substr(5);
+    json += (j ? ", \"" : "\"") + m[j] + "\": \"bone_" + src + "\"";
+  }
+  return json + "}";
+}
+
+TEST(PlmStimuliTool, BakeRefusesAWrongUpAxisAndSwappedLegs) {
+  Scratch s;
+  s.write("walk.bvh", plm::testing_bvh::synthetic_walk_bvh());
+  s.write("odd.bvh", plm::testing_bvh::synthetic_walk_bvh(odd_names(false)));
+  s.write("swap.json", odd_names_map(true));
+  s.write("good.json", odd_names_map(false));
+  const std::string out = s.path("o.json");
+  s.write("z.json", R"({"walkers": [{"id": "A", "file": "walk.bvh", "up": "z"}]})");
+  ToolRun z = s.run("bake --manifest " + q(s.path("z.json")) + " --out " + q(out));
+  std::printf("Y-up file baked with up z: %s", z.err.c_str());
+  expect_one_line_error(z, "walk.bvh:frames 0..259: the pelvis is 0.20 m above the floor");
+  expect_one_line_error(z, "the up axis is probably wrong (read as Z up; try up y)");
+  s.write("swap_m.json", R"({"walkers": [{"id": "A", "file": "odd.bvh", "joint_map": "swap.json"}]})");
+  ToolRun sw = s.run("bake --manifest " + q(s.path("swap_m.json")) + " --out " + q(out));
+  std::printf("legs swapped in the joint map: %s", sw.err.c_str());
+  expect_one_line_error(sw, "left and right legs are probably swapped in the joint map");
+  EXPECT_FALSE(fs::exists(out));
+  // The same files with the right options bake.
+  s.write("ok.json", R"({"walkers": [{"id": "A", "file": "walk.bvh"}, {"id": "B", "file": "odd.bvh", "joint_map": "good.json"}]})");
+  ToolRun ok = s.run("bake --manifest " + q(s.path("ok.json")) + " --out " + q(out));
+  EXPECT_EQ(ok.code, 0) << ok.err;
+}
+
+TEST(PlmStimuliTool, MotionMapTakesTheManifestImportOptions) {
+  Scratch s;
+  const std::string bvh = s.write("odd_z.bvh", plm::testing_bvh::synthetic_walk_bvh(odd_names(true)));
+  const std::string map = s.write("map.json", odd_names_map());
+  const std::string png = s.path("m.png");
+  // Without the options the take cannot be opened: no convention, and then the wrong up axis.
+  expect_one_line_error(s.run("motion-map " + q(bvh) + " --out " + q(png)), "give a JSON joint map");
+  expect_one_line_error(s.run("motion-map " + q(bvh) + " --joint-map " + q(map) + " --out " + q(png)),
+                        "try up z");
+  ToolRun r = s.run("motion-map " + q(bvh) + " --joint-map " + q(map) + " --up z --units cm --first-frame 10 "
+                    "--last-frame 209 --period-range 0.8 1.5 --out " + q(png));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("200x200 frames, period"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(png));
+  // Bad option values: one line naming the option.
+  expect_one_line_error(s.run("motion-map " + q(bvh) + " --units furlong --out " + q(png)), "--units: unknown units 'furlong'");
+  expect_one_line_error(s.run("motion-map " + q(bvh) + " --up x --out " + q(png)), "--up: expected y or z");
+  expect_one_line_error(s.run("motion-map " + q(bvh) + " --first-frame 9 --last-frame 3 --out " + q(png)),
+                        "--last-frame: is before --first-frame");
+  expect_one_line_error(s.run("motion-map " + q(bvh) + " --period-range 3 1 --out " + q(png)), "--period-range");
+  expect_one_line_error(s.run("motion-map " + q(bvh) + " --joint-map " + q(s.path("none.json")) + " --out " + q(png)),
+                        "none.json: no such joint map file");
+  expect_one_line_error(s.run("motion-map " + q(bvh) + " --first-frame 5000 --out " + q(png)), "first frame 5000");
+}
+
+TEST(PlmStimuliTool, NonRegularInputsExitTwoWithTheirOwnMessage) {
+  Scratch s;
+  fs::create_directories(s.dir / "takes.bvh");
+  fs::create_symlink("loop_b.bvh", s.dir / "loop_a.bvh");
+  fs::create_symlink("loop_a.bvh", s.dir / "loop_b.bvh");
+  ASSERT_EQ(std::system(("mkfifo '" + s.path("pipe.bvh") + "'").c_str()), 0);
+  const std::pair<const char*, const char*> cases[] = {
+      {"takes.bvh", "a directory, expected a BVH file"},
+      {"loop_a.bvh", "symbolic-link loop"},
+      {"pipe.bvh", "a FIFO (named pipe), expected a BVH file"},
+  };
+  for (auto [name, message] : cases) {
+    ToolRun m = s.run("motion-map " + q(s.path(name)) + " --out " + q(s.path("x.png")));
+    expect_one_line_error(m, std::string(name) + ": " + message);
+    s.write("m.json", std::string(R"({"walkers": [{"id": "A", "file": ")") + name + "\"}]}");
+    ToolRun b = s.run("bake --manifest " + q(s.path("m.json")) + " --out " + q(s.path("o.json")));
+    expect_one_line_error(b, std::string("m.json:key walkers[0].file: '") );
+    EXPECT_NE(b.err.find(message), std::string::npos) << b.err;
+    EXPECT_EQ(b.err.find("internal error"), std::string::npos) << b.err;
+  }
+  expect_one_line_error(s.run("motion-map /dev/null --out " + q(s.path("x.png"))),
+                        "/dev/null: a character device, expected a BVH file");
+}
+
+// A take too long to draw as a map (frames²) is refused with a hint, not std::bad_alloc.
+TEST(PlmStimuliTool, MotionMapOfAVeryLongTakeAsksForAFrameRange) {
+  Scratch s;
+  plm::testing_bvh::SyntheticBvhOptions o;
+  o.cycles = 90;  // 5850 frames at 60 Hz
+  const std::string bvh = s.write("long.bvh", plm::testing_bvh::synthetic_walk_bvh(o));
+  expect_one_line_error(s.run("motion-map " + q(bvh) + " --out " + q(s.path("x.png"))),
+                        "long.bvh: take has 5850 frames; a motion map draws at most 5000 (choose a stretch with "
+                        "--first-frame and --last-frame)");
+  ToolRun r = s.run("motion-map " + q(bvh) + " --last-frame 599 --out " + q(s.path("x.png")));
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
+TEST(PlmStimuliTool, InfoWarnsAboutAGlitchInsideALoop) {
+  Scratch s;
+  auto set = plm::builtin_stimulus_set("default21");
+  ASSERT_TRUE(set.ok());
+  ToolRun clean = s.run("info default21");
+  ASSERT_EQ(clean.code, 0);
+  EXPECT_TRUE(clean.err.empty()) << clean.err;
+  EXPECT_NE(clean.out.find("max_jump"), std::string::npos) << clean.out;
+  // A one-frame jerk of 5 cm inside M3's loop: the seam stays as it was.
+  plm::Walker& m3 = set->walkers[2];
+  ASSERT_EQ(m3.id, "M3");
+  m3.loop.frames[50].root_translation.x() += 0.05;
+  set->hash = plm::compute_stimulus_set_hash(*set);
+  const std::string path = s.path("glitch.json");
+  ASSERT_TRUE(plm::save_stimulus_set(*set, path).ok());
+  ToolRun r = s.run("info " + q(path));
+  EXPECT_EQ(r.code, 0) << r.err;
+  std::printf("%s", r.err.c_str());
+  EXPECT_EQ(line_count(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("glitch.json:walker M3: warning: the largest frame-to-frame jump, loop frame 49 to 50"),
+            std::string::npos) << r.err;
+  // The table shows the ratio and where it is.
+  std::istringstream lines(r.out);
+  std::string line;
+  while (std::getline(lines, line))
+    if (line.rfind("M3 ", 0) == 0) {
+      std::istringstream cols(line);
+      std::string id, label;
+      double period, fps, seam, jump;
+      int frames, at;
+      cols >> id >> label >> period >> frames >> fps >> seam >> jump >> at;
+      EXPECT_GT(jump, plm::kJumpWarning) << line;
+      EXPECT_TRUE(at == 49 || at == 50) << line;
+      EXPECT_LT(seam, 1.0) << line;
+    }
 }
 
 }  // namespace

@@ -1,0 +1,23 @@
+#pragma once
+// Command-line conventions shared by the tools (plm-experiment, plm-analyze):
+// whole numbers are plain decimal digits, and a mistyped word is answered
+// with the closest valid one. Kept free of any parser library; it lives here
+// because every tool links the schema library.
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace plm::cli {
+
+// Plain decimal digits (leading zeros allowed, so "08" is 8) in [lo, hi];
+// nullopt for anything else: "", "-1", "0x10", "1e3", "12x", out of range.
+std::optional<unsigned long long> parse_whole_number(const std::string& text, unsigned long long lo,
+                                                     unsigned long long hi);
+
+// Levenshtein distance; `a` is compared case-insensitively against `b`.
+std::size_t edit_distance(const std::string& a, const std::string& b);
+
+// The name closest to `word` within two edits, or "" when none is.
+std::string closest_name(const std::string& word, const std::vector<std::string>& names);
+
+}  // namespace plm::cli
