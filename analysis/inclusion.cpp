@@ -46,6 +46,14 @@ Result<Selection> select_trials(const Study& study, const InclusionOptions& opt)
                                                             "; --include-mixed counts it)"});
       continue;
     }
+    // A pilot or CI session among a lab's files must not count as a participant.
+    const bool simulated = std::find(e.info.responders.begin(), e.info.responders.end(), "simulated") !=
+                           e.info.responders.end();
+    if (simulated && e.info.responders.size() == 1 && !opt.include_simulated) {
+      sel.exclusions.push_back({e.info.uuid, p, e.file,
+                                "answered by a simulated observer (--include-simulated counts it)"});
+      continue;
+    }
     if (std::find(opt.exclude.begin(), opt.exclude.end(), p) != opt.exclude.end()) {
       sel.exclusions.push_back({e.info.uuid, p, e.file, "participant excluded by --exclude"});
       continue;

@@ -1,7 +1,8 @@
 #pragma once
 // Which data counts: answered, non-practice attempts of completed sessions (or
 // also of aborted/crashed ones) answered by one responder (a person's session
-// resumed with a simulated observer is left out unless asked for), minus
+// resumed with a simulated observer is left out unless asked for) who is a
+// person (simulated sessions only when asked for), minus
 // excluded participants, by name or by criteria, each exclusion with its reason.
 #include <optional>
 #include <string>
@@ -16,6 +17,7 @@ namespace plm::analysis {
 struct InclusionOptions {
   bool include_incomplete = false;            // also answered trials of running/aborted/crashed sessions
   bool include_mixed = false;                 // also sessions answered by more than one responder (attempt.responder)
+  bool include_simulated = false;             // also sessions answered only by a simulated observer (pilots, CI)
   std::vector<std::string> exclude;           // participant ids
   std::optional<double> max_median_rt_s;      // exclude a participant whose median RT exceeds this, seconds
   std::optional<double> max_timeout_share;    // exclude a participant whose timeouts / attempts exceeds this

@@ -24,7 +24,7 @@
 #include "analysis/study_analysis.h"
 #include "analysis/trial_export.h"
 #include "plm/version.h"
-#include "schema/command_line.h"
+#include "stimuli/cli_conventions.h"
 
 namespace pa = plm::analysis;
 
@@ -42,20 +42,7 @@ void warn(const std::vector<std::string>& warnings) {
 const std::string kVersionLine = std::string("plm-analyze ") + plm::kVersion;
 const std::vector<std::string> kCommands = {"export", "merge"};
 
-// CLI11 alone reads "010" as octal, "0x10" as hex, "-1" into an unsigned as
-// 2^64 - 1 and lets "" through; this accepts plain decimal numbers only and
-// hands CLI11 the number without leading zeros (so use it with transform()).
-CLI::Validator whole_number(unsigned long long lo, unsigned long long hi) {
-  const std::string range = std::to_string(lo) + " to " + std::to_string(hi);
-  return CLI::Validator(
-      [lo, hi, range](std::string& in) -> std::string {
-        const auto v = plm::cli::parse_whole_number(in, lo, hi);
-        if (!v) return "'" + in + "' is not a whole number from " + range;
-        in = std::to_string(*v);
-        return "";
-      },
-      "in " + range);
-}
+using plm::cli::whole_number;
 
 // CLI::Range lets "nan" and "inf" through; this wants a finite number with
 // lo < x <= hi (or lo <= x <= hi when `lo_included`).
@@ -149,6 +136,8 @@ int run_analyze(int argc, char** argv) {
   app.add_option("sessions", inputs, "session databases (*.sqlite) and folders of them");
   app.add_option("--out", out, "output folder")->required();
   app.add_flag("--include-incomplete", inc.include_incomplete, "also count answered trials of aborted/crashed sessions");
+  app.add_flag("--include-simulated", inc.include_simulated,
+               "also count sessions answered by a simulated observer (pilots, CI, scripts/demo)");
   app.add_flag("--include-mixed", inc.include_mixed,
                "also count sessions answered by more than one responder (a person's session resumed with --simulate)");
   app.add_option("--exclude", inc.exclude, "leave out a participant (repeatable)")->allow_extra_args(false);

@@ -153,6 +153,8 @@ json summary_json(const AnalysedStudy& s) {
   j["stimulus_set"] = {{"name", st.stimulus_set_name}, {"hash", st.stimulus_set_hash}};
   j["walkers"] = ids;
   j["options"] = {{"include_incomplete", s.inclusion.include_incomplete},
+                  {"include_simulated", s.inclusion.include_simulated},
+                  {"include_mixed", s.inclusion.include_mixed},
                   {"exclude", s.inclusion.exclude},
                   {"max_median_rt_s", s.inclusion.max_median_rt_s ? json(*s.inclusion.max_median_rt_s) : json(nullptr)},
                   {"max_timeout_share", s.inclusion.max_timeout_share ? json(*s.inclusion.max_timeout_share) : json(nullptr)},

@@ -9,7 +9,7 @@
 
 #include "experiment/experiment_app.h"
 #include "plm/version.h"
-#include "schema/command_line.h"
+#include "stimuli/cli_conventions.h"
 
 #if PLM_HAVE_GL && __has_include("experiment/gl/window_frontend.h")
 #include "experiment/gl/window_frontend.h"
@@ -53,36 +53,12 @@ plm::experiment::WindowHooks window_hooks() {
   return h;
 }
 
-// Seeds as plm-analyze reads them (schema/command_line.h): plain decimal
+// Seeds as plm-analyze reads them (stimuli/command_line.h): plain decimal
 // digits, leading zeros allowed ("08" is 8, where CLI11 alone reads octal);
 // no sign, no hex. Session seeds are SQLite integers, hence the upper bound.
-CLI::Validator seed_number() {
-  constexpr unsigned long long hi = 9223372036854775807ULL;
-  return CLI::Validator(
-      [](std::string& in) -> std::string {
-        const auto v = plm::cli::parse_whole_number(in, 0, hi);
-        if (!v) return "'" + in + "' is not a whole number from 0 to " + std::to_string(hi);
-        in = std::to_string(*v);
-        return "";
-      },
-      "");
-}
+CLI::Validator seed_number() { return plm::cli::whole_number(0, 9223372036854775807ULL).description(""); }
 
-// "unknown option '--simulat' (did you mean '--simulate'?)" for a mistyped
-// option; CLI11's own message for anything else.
-std::string usage_line(const CLI::App& app, const CLI::ParseError& e, const std::vector<std::string>& args) {
-  std::vector<std::string> names;
-  for (const CLI::Option* opt : app.get_options())
-    for (const auto& n : opt->get_lnames()) names.push_back("--" + n);
-  if (dynamic_cast<const CLI::ExtrasError*>(&e))
-    for (const auto& a : args) {
-      if (a.rfind("--", 0) != 0 || std::find(names.begin(), names.end(), a.substr(0, a.find('='))) != names.end())
-        continue;
-      const std::string best = plm::cli::closest_name(a.substr(0, a.find('=')), names);
-      return "unknown option '" + a + "'" + (best.empty() ? "" : " (did you mean '" + best + "'?)");
-    }
-  return e.what();
-}
+using plm::cli::usage_line;
 
 }  // namespace
 

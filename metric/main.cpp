@@ -17,6 +17,7 @@
 #include "plm/version.h"
 #include "plot/provenance.h"
 #include "stimuli/bake.h"
+#include "stimuli/cli_conventions.h"
 #include "stimuli/stimulus_set.h"
 
 namespace {
@@ -62,7 +63,7 @@ static int run(int argc, char** argv) {
   double lapse = -1.0;
   unsigned long long seed = 1;
   bool no_cv = false;
-  app.add_option("--stimuli", stimuli, "stimulus set file or built-in name (default21)");
+  app.add_option("--stimuli", stimuli, "stimulus set file or built-in name")->capture_default_str();
   app.add_option("--matrix", matrix, "matrix.json from plm-analyze (the paper's difference method)");
   app.add_option("--trials", trials, "tidy trial CSV from plm-analyze export (the choice method)");
   app.add_option("--model", model,
@@ -73,23 +74,29 @@ static int run(int argc, char** argv) {
       ->check(CLI::Range(0.0, 0.99));
   app.add_option("--cells", cells, "comma-separated cells to fit (e.g. angles-manhattan,all-sigmoid; default all)");
   app.add_option("--out", out, "output directory");
-  app.add_option("--starts", starts, "random starts per fit of the difference method (default 1000)")
-      ->check(CLI::Range(1, 1000000));
+  app.add_option("--starts", starts, "random starts per fit of the difference method")
+      ->capture_default_str()
+      ->transform(plm::cli::whole_number(1, 1000000));
   app.add_option("--choice-starts", choice_starts,
-                 "random starts per fit of the choice method (default 100; the table's 'starts at best' column "
+                 "random starts per fit of the choice method (the table's 'starts at best' column "
                  "says how many reached the optimum)")
-      ->check(CLI::Range(1, 1000000));
-  app.add_option("--seed", seed, "random seed (recorded in the outputs)");
+      ->capture_default_str()
+      ->transform(plm::cli::whole_number(1, 1000000));
+  app.add_option("--seed", seed, "random seed, a whole number (recorded in the outputs)")
+      ->capture_default_str()
+      ->transform(plm::cli::whole_number(0, UINT64_MAX).description(""));
   app.add_option("--method", method, "exact (alternating NNLS) or gd (projected gradient descent)")
-      ->check(CLI::IsMember({"exact", "gd"}));
-  app.add_option("--samples", samples, "samples per gait cycle N")->check(CLI::Range(4, 1000));
-  app.add_option("--bootstrap", bootstrap, "bootstrap resamples for the best cell")->check(CLI::Range(0, 100000));
-  app.add_option("--threads", threads, "worker threads (default: the machine's cores)")->check(CLI::Range(1, 256));
+      ->check(CLI::IsMember({"exact", "gd"}))
+      ->capture_default_str();
+  app.add_option("--samples", samples, "samples per gait cycle N")->capture_default_str()->transform(plm::cli::whole_number(4, 1000));
+  app.add_option("--bootstrap", bootstrap, "bootstrap resamples per cell")->capture_default_str()->transform(plm::cli::whole_number(0, 100000));
+  app.add_option("--threads", threads, "worker threads (default: the machine's cores)")->capture_default_str()->transform(plm::cli::whole_number(1, 256));
   app.add_flag("--no-cv", no_cv, "skip cross-validation (leave-one-walker-out, or participant-out)");
   std::string bootstrap_cells = "all";
   app.add_option("--bootstrap-cells", bootstrap_cells,
                  "bootstrap every cell (all, the default: every table marks weights not identified) or only the best")
-      ->check(CLI::IsMember({"all", "best"}));
+      ->check(CLI::IsMember({"all", "best"}))
+      ->capture_default_str();
 
   auto* compare = app.add_subcommand("compare", "distance of two walkers under a metric file");
   std::string metric_path, a_id, b_id;
@@ -104,7 +111,7 @@ static int run(int argc, char** argv) {
   maps->add_option("B", b_id, "second walker id")->required();
   maps->add_option("--stimuli", stimuli, "stimulus set file or built-in name");
   maps->add_option("--out", maps_out, "output directory")->required();
-  maps->add_option("--samples", samples, "samples per gait cycle N")->check(CLI::Range(4, 1000));
+  maps->add_option("--samples", samples, "samples per gait cycle N")->capture_default_str()->transform(plm::cli::whole_number(4, 1000));
   std::string maps_scale = "shared";
   maps->add_option("--scale", maps_scale,
                    "colour scale: shared (every group map of a component on one scale) or own (each map 0 to its maximum)")
@@ -121,7 +128,8 @@ static int run(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "plm-fit: %s\n", e.what());
+    const std::string line = plm::cli::usage_line(app, e, std::vector<std::string>(argv + 1, argv + argc));
+    std::fprintf(stderr, "plm-fit: %s (see --help)\n", line.c_str());
     return 2;
   }
 

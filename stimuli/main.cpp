@@ -9,6 +9,7 @@
 #include "plm/version.h"
 #include "plot/stimuli_motion_map.h"
 #include "stimuli/bake.h"
+#include "stimuli/cli_conventions.h"
 #include "stimuli/procedural_walker.h"
 #include "stimuli/stimulus_info.h"
 
@@ -41,8 +42,8 @@ int bake_all(const plm::Manifest& m, bool keep_going, const std::string& out) {
 // The manifest's import options, for a BVH take given to motion-map.
 void add_take_options(CLI::App* sub, plm::TakeOptionText& t) {
   sub->add_option("--joint-map", t.joint_map, "JSON joint map for a BVH take (default: detect from the joint names)");
-  sub->add_option("--units", t.units, "length units of a BVH take: auto, m, cm, in or cmu (default auto)");
-  sub->add_option("--up", t.up, "up axis of a BVH take: y or z (default y)");
+  sub->add_option("--units", t.units, "length units of a BVH take: auto, m, cm, in or cmu")->default_str("auto");
+  sub->add_option("--up", t.up, "up axis of a BVH take: y or z")->default_str("y");
   sub->add_option("--first-frame", t.first_frame, "first frame of a BVH take to use (file numbering, default 0)");
   sub->add_option("--last-frame", t.last_frame, "last frame of a BVH take to use (default -1: the last)");
   sub->add_option("--period-range", t.period_range, "gait-cycle search range LO HI in seconds (default 0.6 3.0)")
@@ -97,8 +98,10 @@ int main(int argc, char** argv) {
 
   // CLI11 would report a mistyped subcommand as a missing one; name it instead.
   if (argc > 1 && argv[1][0] != '-' && !is_subcommand(argv[1])) {
-    std::cerr << "plm-stimuli: unknown subcommand '" << argv[1]
-              << "' (expected builtin, info, bake or motion-map; see plm-stimuli --help)\n";
+    const std::string best = plm::cli::closest_name(argv[1], {"builtin", "info", "bake", "motion-map"});
+    std::cerr << "plm-stimuli: unknown command '" << argv[1] << "'"
+              << (best.empty() ? " (commands: builtin, info, bake, motion-map)" : " (did you mean '" + best + "'?)")
+              << "; see plm-stimuli --help\n";
     return 2;
   }
   try {
@@ -110,7 +113,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "plm-stimuli: " << e.what() << " (see plm-stimuli --help)\n";
+    std::cerr << "plm-stimuli: " << plm::cli::usage_line(app, e, std::vector<std::string>(argv + 1, argv + argc))
+              << " (see plm-stimuli --help)\n";
     return 2;
   }
 

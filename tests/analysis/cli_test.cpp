@@ -385,6 +385,31 @@ TEST(CliSessions, SessionWithMixedRespondersIsExcludedAndReported) {
   EXPECT_NE(run_analyze(d, "--help").out.find("--include-mixed"), std::string::npos);
 }
 
+// Item 16: a session answered only by a simulated observer (a pilot or CI run
+// left among a lab's files) does not count as a participant unless asked for.
+TEST(CliSessions, SimulatedSessionIsExcludedUnlessAskedFor) {
+  TempDir d;
+  const std::string a = good_session(d, "p1.sqlite", "P01"), b = good_session(d, "p2.sqlite", "P02");
+  const std::string pilot = good_session(d, "p3.sqlite", "PILOT");
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(pilot.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "UPDATE attempt SET responder = 'simulated'", nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  }
+  const std::string inputs = q(a) + " " + q(b) + " " + q(pilot);
+  RunResult r = run_analyze(d, inputs + " --out " + q(d.file("out")));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("2 participants"), std::string::npos) << r.out;
+  const auto summary = nlohmann::json::parse(slurp(d.file("out/summary.json")));
+  ASSERT_EQ(summary["exclusions"].size(), 1u) << summary["exclusions"].dump();
+  EXPECT_EQ(summary["exclusions"][0]["participant"], "PILOT");
+  EXPECT_NE(summary["exclusions"][0]["reason"].get<std::string>().find("--include-simulated"), std::string::npos);
+  RunResult all = run_analyze(d, inputs + " --include-simulated --out " + q(d.file("out-all")));
+  ASSERT_EQ(all.code, 0) << all.err;
+  EXPECT_NE(all.out.find("3 participants"), std::string::npos) << all.out;
+}
+
 // Figures for a paper: every figure as SVG (valid XML whose axis titles are
 // real text), PDF and PNG; the heat map's PDF page, rasterised by pdftoppm,
 // holds the matrix's colours.

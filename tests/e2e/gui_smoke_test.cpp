@@ -28,7 +28,7 @@ TEST(GuiSmoke, WindowedSimulatedSessionCompletesAndAnalyses) {
   EXPECT_EQ(answered, 4);
   // The windowed session logs real frames.
   EXPECT_NE(csv.find("simulated"), std::string::npos);
-  ASSERT_RAN(run(q(tool("plm-analyze")) + " G1.sqlite --out results", dir));
+  ASSERT_RAN(run(q(tool("plm-analyze")) + " G1.sqlite --out results --include-simulated", dir));
   EXPECT_TRUE(fs::exists(dir / "results/matrix.json"));
 }
 

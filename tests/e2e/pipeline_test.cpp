@@ -45,7 +45,7 @@ TEST(Pipeline, SmallStudyThroughTheRealExecutables) {
 
   run_sessions(dir, "set.json", kObservers + "/default21-style-observer.json", 6, 100);
 
-  ASSERT_RAN(run(q(tool("plm-analyze")) + " P1.sqlite P2.sqlite P3.sqlite P4.sqlite P5.sqlite P6.sqlite --out results", dir));
+  ASSERT_RAN(run(q(tool("plm-analyze")) + " P1.sqlite P2.sqlite P3.sqlite P4.sqlite P5.sqlite P6.sqlite --out results --include-simulated", dir));
 
   // matrix.json: DESIGN's keys, square matrices over the set's walkers.
   const auto m = read_json(dir / "results/matrix.json");

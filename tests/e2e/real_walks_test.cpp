@@ -35,7 +35,7 @@ TEST(RealWalks, BakeRunAnalyseFit) {
                        " --seed " + std::to_string(p),
                    dir));
   }
-  ASSERT_RAN(run(q(tool("plm-analyze")) + " . --out results", dir));
+  ASSERT_RAN(run(q(tool("plm-analyze")) + " . --out results --include-simulated", dir));
   const auto m = read_json(dir / "results/matrix.json");
   EXPECT_EQ(m["walkers"].size(), set->walkers.size());
   EXPECT_EQ(m["sessions"].size(), 8u);

@@ -89,7 +89,7 @@ void run_study(const fs::path& dir, const std::string& observer) {
                             dir);
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
-  RunResult r = run(q(tool("plm-analyze")) + " . --out results", dir);
+  RunResult r = run(q(tool("plm-analyze")) + " . --out results --include-simulated", dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = run(q(tool("plm-analyze")) + " export . --csv trials.csv", dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -85,6 +85,29 @@ TEST(PlmFitCli, HelpAndVersion) {
   EXPECT_NE(v.out.find("plm-fit"), std::string::npos);
 }
 
+// The convention of the four tools: NAME VERSION, plain decimal seeds, the
+// closest name for a typo, defaults in --help.
+TEST(PlmFitCli, CommandLineConvention) {
+  const CliRun v = run("--version");
+  EXPECT_EQ(v.out.rfind("plm-fit ", 0), 0u) << v.out;  // NAME VERSION, one line
+  EXPECT_EQ(std::count(v.out.begin(), v.out.end(), '\n'), 1) << v.out;
+  const CliRun help = run("--help");
+  EXPECT_NE(help.out.find("=1000"), std::string::npos) << help.out;      // --starts
+  EXPECT_NE(help.out.find("=default21"), std::string::npos) << help.out;  // --stimuli
+  for (const char* bad : {"0x10", "-1", "1e3", "12x", "\"\""}) {
+    const CliRun r = run(std::string("--seed ") + bad + " --out " + temp("seed").string());
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_NE(r.err.find("is not a whole number"), std::string::npos) << r.err;
+  }
+  const CliRun typo = run("comapre --metric m.json M1 M2");
+  EXPECT_EQ(typo.code, 2);
+  EXPECT_NE(typo.err.find("unknown command 'comapre' (did you mean 'compare'?)"), std::string::npos) << typo.err;
+  const CliRun opt = run("--seeed 3 --out " + temp("typo").string());
+  EXPECT_EQ(opt.code, 2);
+  EXPECT_NE(opt.err.find("unknown option '--seeed' (did you mean '--seed'?)"), std::string::npos) << opt.err;
+  EXPECT_EQ(std::count(opt.err.begin(), opt.err.end(), '\n'), 1) << opt.err;
+}
+
 TEST(PlmFitCli, UnknownWalkerInMatrix) {
   nlohmann::json j = valid_matrix();
   j["walkers"][3] = "Z9";

@@ -99,6 +99,12 @@ TEST(PlmStimuliTool, BadUsageExitsTwoWithOneLine) {
   expect_one_line_error(s.run("bake --out x.json"), "--manifest");
   expect_one_line_error(s.run("info"), "set");
   expect_one_line_error(s.run("info a b c --bogus"), "bogus");
+  // The four tools' convention: the closest name for a typo, NAME VERSION, defaults in --help.
+  expect_one_line_error(s.run("bak --manifest m.json"), "unknown command 'bak' (did you mean 'bake'?)");
+  expect_one_line_error(s.run("motion-map M1 --stimuli default21 --out m.png --scael shared"),
+                        "unknown option '--scael' (did you mean '--scale'?)");
+  EXPECT_EQ(s.run("--version").out.rfind("plm-stimuli ", 0), 0u);
+  EXPECT_NE(s.run("motion-map --help").out.find("=own"), std::string::npos);
 }
 
 TEST(PlmStimuliTool, BuiltinThenInfo) {

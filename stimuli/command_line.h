@@ -1,8 +1,8 @@
 #pragma once
-// Command-line conventions shared by the tools (plm-experiment, plm-analyze):
-// whole numbers are plain decimal digits, and a mistyped word is answered
-// with the closest valid one. Kept free of any parser library; it lives here
-// because every tool links the schema library.
+// Command-line conventions shared by the four tools: whole numbers (seeds,
+// counts) are plain decimal digits, and a mistyped word is answered with the
+// closest valid one. Kept free of any parser library; it lives in stimuli/
+// because every tool links it.
 #include <optional>
 #include <string>
 #include <vector>

@@ -1,4 +1,4 @@
-#include "schema/command_line.h"
+#include "stimuli/command_line.h"
 
 #include <algorithm>
 #include <cctype>
