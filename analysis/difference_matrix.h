@@ -1,5 +1,5 @@
 #pragma once
-// The perceptual difference matrix of DESIGN.md: D(a,b) = 1 - chosen/shown over
+// The perceptual difference matrix of docs/definitions.md: D(a,b) = 1 - chosen/shown over
 // answered trials, D(a,a) = 0, a pair never shown together is missing (NaN).
 #include <vector>
 

@@ -1,6 +1,6 @@
 #pragma once
 // The outputs of plm-analyze: matrix.json and its CSVs (the contract of
-// DESIGN.md), summary.json with everything, the figures (SVG, PDF, PNG) and
+// docs/plm-analyze.md), summary.json with everything, the figures (SVG, PDF, PNG) and
 // report.html, each with the run's provenance.
 #include <string>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// The tidy trial table of DESIGN.md: one row per attempt (timeouts included).
+// The tidy trial table of docs/plm-analyze.md: one row per attempt (timeouts included).
 #include <string>
 
 #include "analysis/study.h"

@@ -1,5 +1,5 @@
 #pragma once
-// The choice model (DESIGN.md, "Choice model"): each answered trial shows four
+// The choice model (docs/definitions.md, "The choice model"): each answered trial shows four
 // walkers, so six pairs, and the participant picks one. With d the cell's clip
 // distance of a pair (min over phases of P[pair][φ]·w, difference_bank.h),
 //   P(pair j) = (1 − λ) · exp(−d_j) / Σ_k exp(−d_k) + λ / 6,

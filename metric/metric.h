@@ -57,7 +57,7 @@ class Metric {
   double frame_distance(const Walker& a, int frame_a, const Walker& b, int frame_b) const;
 
   // Clip distance: both loops resampled to samples() per cycle, the minimum over
-  // the N cyclic phase offsets of the mean frame distance (DESIGN.md).
+  // the N cyclic phase offsets of the mean frame distance (docs/definitions.md).
   double clip_distance(const Walker& a, const Walker& b) const;
   // The same on precomputed features (prepare() once per walker, then compare
   // many pairs cheaply). best_phase, when given, receives the minimising offset.

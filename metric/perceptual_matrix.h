@@ -1,6 +1,6 @@
 #pragma once
 // The perceptual difference matrix a fit reads: matrix.json as plm-analyze
-// writes it (DESIGN.md): "walkers", "difference" (null = pair never shown),
+// writes it (docs/definitions.md): "walkers", "difference" (null = pair never shown),
 // optionally "reliability" with the split-half noise ceiling.
 #include <optional>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// Shaping functions F of the metric toolkit (DESIGN.md), applied per joint to a
+// Shaping functions F of the metric toolkit (docs/definitions.md), applied per joint to a
 // difference x >= 0 (radians, metres or m/s) after dividing by a scale s.
 #include "metric/metric.h"
 

@@ -26,7 +26,7 @@ struct GaitLoop {
 };
 
 // Detects the period from the self-similarity map, picks the steadiest stretch, blends two periods into a
-// seamless loop and moves it into the walk-in-place display frame (DESIGN.md). Works on any skeleton
+// seamless loop and moves it into the walk-in-place display frame (docs/definitions.md). Works on any skeleton
 // (used on the retargeted mannequin clip). Refuses, with a clear message, a clip without one full cycle
 // plus the blend window of steady walking. The loop holds round(period_frames) frames sampled at
 // uniform phase; its frame_rate is set to frames / period_s (within half a frame per cycle of the

@@ -5,7 +5,7 @@
 // once to normative gait curves (hip flexion, the knee's double hump, ankle,
 // toe, pelvis tilt/obliquity/rotation, trunk, shoulder and elbow swing), then
 // shaped by a style vector. The loop is produced directly in the walk-in-place
-// display frame (DESIGN.md): no forward progression, facing +Z, lateral sway,
+// display frame (docs/definitions.md): no forward progression, facing +Z, lateral sway,
 // vertical bob and pelvis yaw kept. The pelvis height is solved per frame so
 // the lowest foot point rests on the floor.
 #include <cstdint>

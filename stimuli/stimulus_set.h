@@ -2,7 +2,7 @@
 // A stimulus set: looping walk-in-place clips on the mannequin, one per
 // walker, with a content hash that sessions and fitted metrics record.
 //
-// File format (JSON, documented in docs/formats.md):
+// File format (JSON, documented in docs/plm-stimuli.md, "Stimulus-set file"):
 //   {"format": "plm-stimulus-set", "version": 1, "name": "...",
 //    "skeleton": {"names": [...], "parents": [...], "offsets": [[x,y,z]...],
 //                 "end_offsets": [[x,y,z]...]},

@@ -1,5 +1,5 @@
 // The real plm-analyze executable: bad inputs exit 2 with one line, the
-// outputs follow the contract of DESIGN.md.
+// outputs follow the contract of docs/plm-analyze.md.
 #include <gtest/gtest.h>
 
 #include <sqlite3.h>

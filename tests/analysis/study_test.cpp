@@ -100,7 +100,7 @@ TEST(Study, HandCountedDatabaseGivesExactMatrix) {
   pa::AnalysisOptions opt;
   const pa::AnalysedStudy s{p.study, p.sel, p.a, inc, opt};
   const nlohmann::json m = pa::matrix_json(s);
-  // The contract keys of DESIGN.md, all present; extras only from the documented list.
+  // The contract keys of docs/plm-analyze.md, all present; extras only from the documented list.
   const std::set<std::string> contract = {"walkers", "labels", "difference", "shown", "chosen",
                                           "triangle_inequality", "pca", "kmeans", "sessions"};
   const std::set<std::string> extras = {"stimulus_set_hash", "stimulus_set_name", "reliability", "software_version"};
