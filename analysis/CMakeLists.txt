@@ -10,7 +10,5 @@ target_link_libraries(plm_analysis
   PUBLIC plm_schema plm_stimuli plm_plot Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE plm_version Threads::Threads)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-  add_executable(plm-analyze main.cpp)
-  target_link_libraries(plm-analyze PRIVATE plm_analysis plm_version CLI11::CLI11)
-endif()
+add_executable(plm-analyze main.cpp)
+target_link_libraries(plm-analyze PRIVATE plm_analysis plm_version CLI11::CLI11)

@@ -10,7 +10,5 @@ target_link_libraries(plm_metric
   PUBLIC plm_stimuli Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE plm_plot plm_version)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-  add_executable(plm-fit main.cpp)
-  target_link_libraries(plm-fit PRIVATE plm_metric plm_plot plm_version CLI11::CLI11)
-endif()
+add_executable(plm-fit main.cpp)
+target_link_libraries(plm-fit PRIVATE plm_metric plm_plot plm_version CLI11::CLI11)

@@ -10,8 +10,6 @@ target_include_directories(plm_stimuli PUBLIC
 target_include_directories(plm_stimuli PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(plm_stimuli PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE plm_version)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-  add_executable(plm-stimuli main.cpp)
-  # plm_plot draws the motion-map figures; the library itself draws none.
-  target_link_libraries(plm-stimuli PRIVATE plm_stimuli plm_plot plm_version CLI11::CLI11)
-endif()
+add_executable(plm-stimuli main.cpp)
+# plm_plot draws the motion-map figures; the library itself draws none.
+target_link_libraries(plm-stimuli PRIVATE plm_stimuli plm_plot plm_version CLI11::CLI11)

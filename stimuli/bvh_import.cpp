@@ -255,7 +255,6 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name, const 
   std::vector<JointChannels> jchan;
   std::vector<int> stack;  // open joints; -2 marks an End Site block
   int value_count = 0;
-  bool root_done = false;
   bool expect_joint_name = true;  // just read ROOT/JOINT
   // Deep nesting is never a real skeleton; a bound keeps hostile input cheap.
   constexpr int kMaxJoints = 10000;
@@ -352,7 +351,7 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name, const 
     } else if (w == "}") {
       if (stack.empty()) return fail("unbalanced '}'", line);
       stack.pop_back();
-      if (stack.empty()) { root_done = true; break; }
+      if (stack.empty()) break;  // the root closed: the hierarchy is complete
     } else if (w == "ROOT") {
       return fail("a second ROOT inside the hierarchy (unbalanced braces)", line);
     } else if (w == "MOTION") {
@@ -361,7 +360,6 @@ Result<BvhClip> parse_bvh(std::string_view text, const std::string& name, const 
       return fail("unexpected " + quoted(w) + " in HIERARCHY", line);
     }
   }
-  (void)root_done;
 
   w = cur.word();
   if (w == "ROOT") return fail("more than one ROOT (only one skeleton per file is supported)");

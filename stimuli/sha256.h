@@ -1,5 +1,6 @@
 #pragma once
-// SHA-256 (FIPS 180-4), used for the stimulus set's content hash.
+// SHA-256 (FIPS 180-4): the stimulus set's content hash and the inputs of
+// every output's provenance.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -22,7 +23,5 @@ class Sha256 {
   size_t buffered_ = 0;
   uint64_t total_bytes_ = 0;
 };
-
-std::string sha256_hex(std::string_view data);
 
 }  // namespace plm
