@@ -70,16 +70,19 @@ TEST(GuiSmoke, WindowedReplayOfAnInterruptedSessionPausesWhereItStopped) {
   if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no DISPLAY (run under xvfb-run)";
   ScratchDir scratch("gui-replay-pause");
   const fs::path dir = scratch.path();
-  // Answers take 3 s: trial 1 runs from about 2.3 s (after the 2 s
-  // instructions and 0.3 s fixation) to 5.3 s; the signal at 3.8 s is mid-trial.
+  // Answers take 3 s and the fixation 0.3 s: once trial 1 is committed, trial 2
+  // runs for the next 3.3 s, so a signal 1 s after the first committed attempt
+  // lands mid-trial however long the start-up took on a loaded machine.
   {
     std::ofstream o(dir / "steady.json");
     o << R"({"truth": {"kind": "style"}, "noise_sd": 0.1, "lapse_rate": 0, "rt_log_mean": 1.0986,)"
       << R"( "rt_log_sd": 0.001, "timeout_rate": 0, "first_click_fraction": 0.5, "seed": 1})";
   }
   const std::string study = " --config " + q(kData + "/short-study.json") + " --simulate steady.json";
-  const auto cut = run("timeout --preserve-status -s INT 3.8 " + q(tool("plm-experiment")) +
-                           " --participant I1 --db I1.sqlite --headless --realtime --seed 3" + study,
+  const auto cut = run("( " + q(tool("plm-experiment")) + " --participant I1 --db I1.sqlite --headless --realtime --seed 3" +
+                           study + " & pid=$!; for i in $(seq 600); do"
+                           " n=$(sqlite3 -readonly I1.sqlite 'SELECT count(*) FROM attempt' 2>/dev/null || echo 0);"
+                           " [ \"${n:-0}\" -ge 1 ] && break; sleep 0.05; done; sleep 1; kill -INT $pid; wait $pid )",
                        dir);
   ASSERT_EQ(cut.exit_code, 3) << cut.out << cut.err;  // aborted, resumable
   ASSERT_RAN(run(q(tool("plm-experiment")) + " --db I1.sqlite --headless --resume" + study, dir));
