@@ -56,7 +56,7 @@ TEST(ReadJsonFile, SyntaxErrorsGiveLineAndColumn) {
   EXPECT_EQ(r.error().where.rfind("line 3, column ", 0), 0u) << r.error().where;
   EXPECT_EQ(r.error().message.rfind("not valid JSON: syntax error", 0), 0u) << r.error().message;
   // Control bytes in the echoed text are escaped, never printed raw.
-  auto nul = read_json_file(s.write("nul.json", std::string("{\"a\": \x01\x02}", 11)));
+  auto nul = read_json_file(s.write("nul.json", std::string("{\"a\": \x01\x02}")));
   ASSERT_FALSE(nul.ok());
   for (char c : nul.error().to_string()) EXPECT_TRUE(c == '\t' || (unsigned char)c >= 0x20) << int(c);
 }
