@@ -1,3 +1,4 @@
+#include "stimuli/input_file.h"
 #include "stimuli/gait_loop.h"
 
 #include <algorithm>
@@ -17,13 +18,9 @@ constexpr double kMaxLagTableMiB = 1024;
 
 double wrap_angle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
-std::string fmt(double v, int digits = 2) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
+// Numbers in messages: fixed digits (stimuli/input_file.h).
+using plm::fixed_digits;
+std::string fmt(double v, int digits = 2) { return fixed_digits(v, digits); }
 
 // Pose at a fractional frame index of a non-looping clip, clamped to its ends:
 // rotations slerped, root translation lerped.

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <system_error>
 
 namespace plm {
@@ -78,6 +79,14 @@ Result<std::string> read_input_file(const std::string& path, const std::string& 
   in.read(text.data(), static_cast<std::streamsize>(size));
   if (in.gcount() != static_cast<std::streamsize>(size)) return InputError{path, "", "cannot read " + what};
   return text;
+}
+
+std::string fixed_digits(double v, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
 }
 
 }  // namespace plm

@@ -25,4 +25,7 @@ Result<std::string> read_input_file(const std::string& path, const std::string& 
 // message quoting file content stays one readable line.
 std::string printable(std::string_view text);
 
+// `v` with `digits` digits after the point ("0.49"), for measures in messages.
+std::string fixed_digits(double v, int digits = 2);
+
 }  // namespace plm

@@ -1,3 +1,4 @@
+#include "stimuli/input_file.h"
 #include "stimuli/walk_check.h"
 
 #include <algorithm>
@@ -43,13 +44,9 @@ double knee_bend(const GlobalPose& g, int thigh, int calf, int foot, int toe) {
   return toes.norm() < 1e-9 ? 0.0 : perp.dot(toes.normalized());
 }
 
-std::string fmt(double v, int digits = 2) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
+// Numbers in messages: fixed digits (stimuli/input_file.h).
+using plm::fixed_digits;
+std::string fmt(double v, int digits = 2) { return fixed_digits(v, digits); }
 
 // Per-frame values whose medians make the measures.
 struct Samples {
