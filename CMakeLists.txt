@@ -86,24 +86,20 @@ if(PLM_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# Installation: libraries, headers and a CMake package, so another project can
-# write find_package(plm) and link plm::metric (see examples/).
+# Installation: the runtime libraries (plm_core, plm_metric_runtime), their
+# public headers only, the tools and a CMake package, so another project can
+# write find_package(plm) and link plm::metric (see examples/). The offline
+# libraries are the tools' insides and are not installed.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-set(PLM_INSTALL_TARGETS plm_version)
-foreach(lib plm_stimuli plm_plot plm_metric)
-  if(TARGET ${lib})
-    list(APPEND PLM_INSTALL_TARGETS ${lib})
-  endif()
-endforeach()
-install(TARGETS ${PLM_INSTALL_TARGETS} EXPORT plmTargets
+install(TARGETS plm_core plm_metric_runtime EXPORT plmTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-foreach(dir stimuli metric)
-  install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${dir}
-    FILES_MATCHING PATTERN "*.h" PATTERN "manifests" EXCLUDE PATTERN "bench" EXCLUDE)
-endforeach()
+list(TRANSFORM PLM_CORE_PUBLIC_HEADERS PREPEND ${CMAKE_SOURCE_DIR}/stimuli/)
+list(TRANSFORM PLM_METRIC_RUNTIME_PUBLIC_HEADERS PREPEND ${CMAKE_SOURCE_DIR}/metric/)
+install(FILES ${PLM_CORE_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/stimuli)
+install(FILES ${PLM_METRIC_RUNTIME_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/metric)
 install(FILES ${CMAKE_BINARY_DIR}/generated/plm/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/plm)
 foreach(tool plm-stimuli plm-experiment plm-analyze plm-fit)
   if(TARGET ${tool})

@@ -1,7 +1,6 @@
 #include "analysis/session_loader.h"
 
 #include <algorithm>
-#include <atomic>
 #include <optional>
 #include <thread>
 #include <filesystem>
@@ -9,6 +8,8 @@
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
+
+#include "stimuli/parallel.h"
 
 namespace plm::analysis {
 namespace fs = std::filesystem;
@@ -197,14 +198,8 @@ Result<Study> load_study(const std::vector<std::string>& inputs) {
   for (size_t b0 = 0; b0 < files->size(); b0 += batch) {
     const size_t b1 = std::min(files->size(), b0 + batch);
     std::vector<RawFile> raw(b1 - b0);
-    std::atomic<size_t> next{b0};
-    auto work = [&] {
-      for (size_t i; (i = next.fetch_add(1)) < b1;) raw[i - b0] = read_file((*files)[i]);
-    };
-    std::vector<std::thread> pool;
-    for (size_t t = 1; t < std::min(threads, b1 - b0); ++t) pool.emplace_back(work);
-    work();
-    for (auto& t : pool) t.join();
+    parallel_for(static_cast<int>(b1 - b0), static_cast<int>(threads),
+                 [&](int i, int) { raw[i] = read_file((*files)[b0 + i]); });
     for (size_t i = b0; i < b1; ++i) {
       RawFile& r = raw[i - b0];
       if (r.error) return *r.error;

@@ -10,6 +10,7 @@
 #include "experiment/session_log.h"
 #include "experiment/trial_plan.h"
 #include "plm/version.h"
+#include "stimuli/procedural_walker.h"
 
 namespace plm::experiment {
 namespace fs = std::filesystem;
@@ -477,7 +478,7 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
     info.software_version = kVersion;
     info.stimulus_set_name = set->name;
     info.stimulus_set_hash = set->hash;
-    info.walkers_json = walker_metadata(*set).dump();
+    info.walkers_json = walker_metadata(*set);
     auto d = schema::SessionDb::create(o.db, info, plan);
     if (!d) return bad(err, d.error());
     db.emplace(std::move(*d));

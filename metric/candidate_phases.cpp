@@ -2,7 +2,7 @@
 
 #include <limits>
 
-#include "metric/parallel.h"
+#include "stimuli/parallel.h"
 
 namespace plm {
 

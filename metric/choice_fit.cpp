@@ -7,7 +7,7 @@
 #include <unordered_map>
 
 #include "metric/candidate_phases.h"
-#include "metric/parallel.h"
+#include "stimuli/parallel.h"
 #include "stimuli/random.h"
 
 namespace plm {

@@ -5,7 +5,7 @@
 #include <limits>
 
 #include "metric/components.h"
-#include "metric/parallel.h"
+#include "stimuli/parallel.h"
 #include "metric/shaping.h"
 
 namespace plm {

@@ -8,7 +8,7 @@
 
 #include "metric/candidate_phases.h"
 #include "metric/nnls.h"
-#include "metric/parallel.h"
+#include "stimuli/parallel.h"
 #include "stimuli/random.h"
 
 namespace plm {

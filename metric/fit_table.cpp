@@ -4,9 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <nlohmann/json.hpp>
 
 #include "metric/features.h"
-#include "metric/parallel.h"
+#include "stimuli/parallel.h"
 #include "metric/stats.h"
 #include "stimuli/random.h"
 
@@ -124,23 +125,23 @@ Metric FitTable::metric(int cell) const {
     term.group_weights.assign(fc.w.begin() + t * G, fc.w.begin() + (t + 1) * G);
     m.terms.push_back(term);
   }
-  m.fit = {{"cell", fc.name},       {"model", to_string(model)}, {"difference", fc.difference},
+  nlohmann::json fit = {{"cell", fc.name}, {"model", to_string(model)}, {"difference", fc.difference},
            {"rmse", fc.rmse},       {"pearson", fc.pearson},     {"spearman", fc.spearman},
            {"pairs", pairs.size()}, {"missing_pairs", missing_pairs}, {"seed", options.seed}};
   if (model == FitModel::difference) {
-    m.fit["cv_rmse"] = fc.cv_rmse;
-    m.fit["starts"] = options.starts;
-    m.fit["method"] = options.method == FitMethod::exact ? "exact" : "gd";
+    fit["cv_rmse"] = fc.cv_rmse;
+    fit["starts"] = options.starts;
+    fit["method"] = options.method == FitMethod::exact ? "exact" : "gd";
   } else {
-    m.fit["nll"] = fc.nll;
-    m.fit["aic"] = fc.aic;
-    m.fit["accuracy"] = fc.accuracy;
-    m.fit["cv_nll_per_trial"] = fc.cv_nll;
-    m.fit["lapse"] = fc.lapse;
-    m.fit["trials"] = trials;
-    m.fit["participants"] = participants;
-    m.fit["starts"] = choice_options.starts;
-    m.fit["starts_at_best"] = fc.starts_at_best;
+    fit["nll"] = fc.nll;
+    fit["aic"] = fc.aic;
+    fit["accuracy"] = fc.accuracy;
+    fit["cv_nll_per_trial"] = fc.cv_nll;
+    fit["lapse"] = fc.lapse;
+    fit["trials"] = trials;
+    fit["participants"] = participants;
+    fit["starts"] = choice_options.starts;
+    fit["starts_at_best"] = fc.starts_at_best;
   }
   nlohmann::json flags = nlohmann::json::array();
   if (fc.n_at_bound) flags.push_back("n at bound");
@@ -152,8 +153,9 @@ Metric FitTable::metric(int cell) const {
   for (size_t g = 0; g < fc.excluded.size(); ++g)
     if (fc.excluded[g])
       flags.push_back(std::string(to_string(fc.components[g / G])) + " " + groups.names[g % G] + " left out (no difference)");
-  m.fit["flags"] = flags;
-  if (noise_ceiling) m.fit["noise_ceiling"] = *noise_ceiling;
+  fit["flags"] = flags;
+  if (noise_ceiling) fit["noise_ceiling"] = *noise_ceiling;
+  m.fit = fit.dump();
   return m;
 }
 

@@ -11,7 +11,7 @@
 #include "metric/features.h"
 #include "metric/fit_table.h"
 #include "metric/motion_maps.h"
-#include "metric/parallel.h"
+#include "stimuli/parallel.h"
 #include "metric/report.h"
 #include "metric/table_output.h"
 #include "plm/version.h"
@@ -19,6 +19,7 @@
 #include "stimuli/bake.h"
 #include "stimuli/cli_conventions.h"
 #include "stimuli/stimulus_set.h"
+#include "stimuli/procedural_walker.h"
 
 namespace {
 

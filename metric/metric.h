@@ -5,7 +5,7 @@
 // fit's calibration to the perceived difference D (D ≈ c + slope·d) is kept
 // beside it, never added to a distance. Loaded from and saved to a metric file
 // (JSON, docs/plm-fit.md); callable on frames and on clips.
-#include <nlohmann/json.hpp>
+// Part of the runtime (plm_metric_runtime): no JSON library in this header.
 #include <string>
 #include <vector>
 
@@ -46,9 +46,7 @@ class Metric {
   Metric() = default;
 
   static Result<Metric> load(const std::string& path);  // errors name file and key
-  static Result<Metric> from_json(const nlohmann::json& j, const std::string& file);
   Status save(const std::string& path) const;
-  nlohmann::json to_json() const;
 
   // Weighted frame distance Σ_terms Σ_g w_g Σ_{k∈g} F(x_k) between frame
   // frame_a of a's loop and frame frame_b of b's loop (indices wrap). Positions
@@ -76,7 +74,9 @@ class Metric {
   std::vector<std::string> skeleton_joints;  // joint names; empty = the mannequin
   int samples_per_cycle = 100;               // N
   std::string stimulus_set_hash;             // set the metric was fitted on ("" if none)
-  nlohmann::json fit = nlohmann::json::object();  // difference, rmse, pearson, ... (informative)
+  // The fit's summary as the text of a JSON object: difference, rmse,
+  // pearson, flags, provenance, ... (informative; plm-fit writes it).
+  std::string fit = "{}";
 
   int samples() const { return samples_per_cycle; }
 

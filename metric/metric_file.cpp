@@ -78,13 +78,14 @@ ojson to_ordered(const Metric& m) {
     g[m.groups.names[i]] = list;
   }
   j["groups"] = g;
-  j["fit"] = ojson::parse(m.fit.dump());
+  // The fit summary is kept as JSON text in the runtime type; text that is not
+  // an object (set by hand) is written as {"text": ...} rather than lost.
+  ojson fit = ojson::parse(m.fit.empty() ? "{}" : m.fit, nullptr, false);
+  j["fit"] = fit.is_object() ? fit : ojson{{"text", m.fit}};
   return j;
 }
 
 }  // namespace
-
-nlohmann::json Metric::to_json() const { return nlohmann::json::parse(to_ordered(*this).dump()); }
 
 Status Metric::save(const std::string& path) const {
   std::ofstream out(path);
@@ -103,10 +104,6 @@ Result<Metric> Metric::load(const std::string& path) {
   auto j = read_ordered_json_file(path, "metric file");
   if (!j) return j.error();
   return parse_metric(*j, path);
-}
-
-Result<Metric> Metric::from_json(const nlohmann::json& j, const std::string& file) {
-  return parse_metric(ojson::parse(j.dump()), file);
 }
 
 namespace {
@@ -199,7 +196,10 @@ Result<Metric> parse_metric(const ojson& j, const std::string& file) {
     });
   r.integer("samples_per_cycle", m.samples_per_cycle, 2, 100000);
   r.string("stimulus_set_hash", m.stimulus_set_hash);
-  if (const ojson* fit = r.value("fit")) m.fit = nlohmann::json::parse(fit->dump());
+  if (const ojson* fit = r.value("fit")) {
+    if (!fit->is_object()) r.fail("fit", "expected an object");
+    else m.fit = fit->dump();
+  }
   if (const ojson* t = r.value("terms"); t && !r.failed() && (!t->is_array() || t->empty()))
     return InputError{file, "key terms", "expected a non-empty list of terms"};
   r.objects("terms", [&](OrderedJsonObjectReader& t, const std::string&) {

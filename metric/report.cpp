@@ -47,7 +47,11 @@ Status write_method_files(const FitTable& t, const std::string& dir, const plot:
   }
   for (size_t i = 0; i < t.cells.size(); ++i) {
     Metric m = t.metric(static_cast<int>(i));
-    if (prov) m.fit["provenance"] = plot::to_json(*prov);
+    if (prov) {
+      nlohmann::json fit = nlohmann::json::parse(m.fit);
+      fit["provenance"] = plot::to_json(*prov);
+      m.fit = fit.dump();
+    }
     Status s = m.save(metrics + "/" + t.cells[i].name + ".json");
     if (!s) return s;
   }

@@ -1,14 +1,42 @@
-# plm_stimuli: motion core, BVH import, retargeting, gait loops, procedural
-# walkers, stimulus-set files. Every .cpp here but main.cpp is the library.
+# Two libraries, as ozz-animation separates its runtime from its offline tools:
+#
+# plm_core (the runtime): quaternion, skeleton, clip and forward-kinematics
+# maths, the mannequin, reading and writing stimulus-set files, and the layer
+# every tool shares (errors, input files, the strict JSON reader, the portable
+# random generator, SHA-256). An animation system links this and plm_metric_runtime.
+set(PLM_CORE_SOURCES
+  base64.cpp clip.cpp forward_kinematics.cpp input_file.cpp json_reader.cpp mannequin.cpp
+  quaternion.cpp sha256.cpp skeleton.cpp stimulus_set.cpp)
+# The public headers of the runtime, the only stimuli/ headers installed. None
+# includes nlohmann/json, the BVH importer, baking or the procedural walkers.
+set(PLM_CORE_PUBLIC_HEADERS
+  clip.h forward_kinematics.h mannequin.h quaternion.h random.h result.h
+  skeleton.h stimulus_set.h PARENT_SCOPE)
+
+add_library(plm_core ${PLM_CORE_SOURCES})
+target_include_directories(plm_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
+# nlohmann-json is used inside the .cpp files only: consumers of the installed
+# library need not have it.
+target_link_libraries(plm_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+set_target_properties(plm_core PROPERTIES EXPORT_NAME core)
+
+# plm_stimuli (offline): BVH import, joint maps, retargeting, gait loops,
+# plausibility checks, the procedural walkers, baking, motion-map images and
+# the command-line conventions of the tools. Every other .cpp here but main.cpp.
 file(GLOB PLM_STIMULI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM PLM_STIMULI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 list(FILTER PLM_STIMULI_SOURCES EXCLUDE REGEX ".*_fuzz\\.cpp$")
+foreach(src ${PLM_CORE_SOURCES})
+  list(REMOVE_ITEM PLM_STIMULI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+endforeach()
 
 add_library(plm_stimuli ${PLM_STIMULI_SOURCES})
 target_include_directories(plm_stimuli PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
 target_include_directories(plm_stimuli PRIVATE ${STB_INCLUDE_DIR})
-target_link_libraries(plm_stimuli PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE plm_version)
+target_link_libraries(plm_stimuli PUBLIC plm_core Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE plm_version)
+set_target_properties(plm_stimuli PROPERTIES EXPORT_NAME stimuli)
 
 add_executable(plm-stimuli main.cpp)
 # plm_plot draws the motion-map figures; the library itself draws none.

@@ -167,7 +167,7 @@ Result<Walker> bake_walker(const ManifestEntry& entry) {
                   {"period_range", {entry.period_min_s, entry.period_max_s}},
                   {"loop_start_frame", loop->start_frame + base},
                   {"steady_stretch", {loop->stretch_first + base, loop->stretch_last + base}}};
-  w.source = {{"file", entry.file}, {"options", options}};
+  w.source = nlohmann::json{{"file", entry.file}, {"options", options}}.dump();
   return w;
 }
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "stimuli/forward_kinematics.h"
 #include "stimuli/gait_loop.h"
@@ -393,14 +395,22 @@ Result<StimulusSet> builtin_stimulus_set(const std::string& name) {
     w.seam_error = seam_error(w.loop);
     nlohmann::json style = nlohmann::json::object();
     for (size_t k = 0; k < w.style.size(); ++k) style[set.style_names[k]] = w.style[k];
-    w.source = {{"generator",
-                 {{"name", "plm-procedural-gait"}, {"version", 2}, {"set", name},
-                  {"seed", kDefault21Seed}, {"index", i}, {"group", d.label},
-                  {"ambiguity", d.ambiguity}, {"spread", d.spread}, {"frame_rate", 120.0}, {"style", style}}}};
+    const nlohmann::json source = {
+        {"generator",
+         {{"name", "plm-procedural-gait"}, {"version", 2}, {"set", name},
+          {"seed", kDefault21Seed}, {"index", i}, {"group", d.label},
+          {"ambiguity", d.ambiguity}, {"spread", d.spread}, {"frame_rate", 120.0}, {"style", style}}}};
+    w.source = source.dump();
     set.walkers.push_back(std::move(w));
   }
   set.hash = compute_stimulus_set_hash(set);
   return set;
+}
+
+Result<StimulusSet> open_stimulus_set(const std::string& path_or_builtin) {
+  if (!std::filesystem::exists(path_or_builtin) && is_builtin_set_name(path_or_builtin))
+    return builtin_stimulus_set(path_or_builtin);
+  return load_stimulus_set(path_or_builtin);
 }
 
 }  // namespace plm

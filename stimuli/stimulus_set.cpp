@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "stimuli/json_reader.h"
 #include "stimuli/mannequin.h"
-#include "stimuli/procedural_walker.h"
+#include "stimuli/base64.h"
+#include "stimuli/input_file.h"
 #include "stimuli/sha256.h"
 
 namespace plm {
@@ -92,15 +92,12 @@ Result<Skeleton> read_skeleton(const Reader& r, const json& j) {
   return s;
 }
 
-Result<Pose> read_frame(const Reader& r, const json& f, int joints, const std::string& key) {
+// One frame's values [tx,ty,tz, w,x,y,z per joint] as a pose: finite numbers
+// and unit quaternions, whichever encoding they came in.
+Result<Pose> pose_from_values(const Reader& r, const double* v, int joints, const std::string& key) {
   const size_t want = 3 + 4 * static_cast<size_t>(joints);
-  if (!f.is_array() || f.size() != want)
-    return r.fail(key, "expected " + std::to_string(want) + " numbers (3 + 4 per joint)");
-  std::vector<double> v(want);
-  for (size_t i = 0; i < want; ++i) {
-    if (!finite_number(f[i])) return r.fail(key + "[" + std::to_string(i) + "]", "expected a finite number");
-    v[i] = f[i].get<double>();
-  }
+  for (size_t i = 0; i < want; ++i)
+    if (!std::isfinite(v[i])) return r.fail(key + "[" + std::to_string(i) + "]", "expected a finite number");
   Pose p;
   p.root_translation = Vec3(v[0], v[1], v[2]);
   for (int j = 0; j < joints; ++j) {
@@ -111,7 +108,87 @@ Result<Pose> read_frame(const Reader& r, const json& f, int joints, const std::s
   return p;
 }
 
-Result<Walker> read_walker(const Reader& r, const json& w, const Skeleton& skel, const std::string& key) {
+// Version 1: one array of numbers per frame.
+Result<std::vector<Pose>> read_frame_arrays(const Reader& r, const json& frames, int joints, const std::string& key) {
+  if (!frames.is_array() || frames.size() < 2) return r.fail(key, "expected an array of at least 2 frames");
+  const size_t want = 3 + 4 * static_cast<size_t>(joints);
+  std::vector<Pose> out;
+  std::vector<double> v(want);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const json& f = frames[i];
+    const std::string at = key + "[" + std::to_string(i) + "]";
+    if (!f.is_array() || f.size() != want)
+      return r.fail(at, "expected " + std::to_string(want) + " numbers (3 + 4 per joint)");
+    for (size_t k = 0; k < want; ++k) {
+      if (!f[k].is_number()) return r.fail(at + "[" + std::to_string(k) + "]", "expected a finite number");
+      v[k] = f[k].get<double>();
+    }
+    auto p = pose_from_values(r, v.data(), joints, at);
+    if (!p) return p.error();
+    out.push_back(std::move(*p));
+  }
+  return out;
+}
+
+double double_from_le(const uint8_t* b) {
+  uint64_t bits = 0;
+  for (int i = 0; i < 8; ++i) bits |= uint64_t(b[i]) << (8 * i);
+  double v;
+  std::memcpy(&v, &bits, 8);
+  return v;
+}
+
+// Version 2: {"encoding": "base64-f64le", "count", "values_per_frame", "data"}.
+Result<std::vector<Pose>> read_frame_block(const Reader& r, const json& block, int joints, const std::string& key) {
+  if (!block.is_object()) return r.fail(key, "expected a frame block object (format version 2)");
+  JsonObjectReader f(block, r.file, key + ".");
+  f.required("encoding").required("count").required("values_per_frame").required("data");
+  std::string encoding, data;
+  int count = 0, per_frame = 0;
+  f.string("encoding", encoding);
+  f.integer("count", count, 2, 1 << 24);
+  f.integer("values_per_frame", per_frame, 3, 1 << 16);
+  f.string("data", data);
+  if (auto e = f.finish()) return *e;
+  if (encoding != "base64-f64le") return r.fail(key + ".encoding", "unknown encoding \"" + printable(encoding) + "\" (expected \"base64-f64le\")");
+  const size_t want = 3 + 4 * static_cast<size_t>(joints);
+  if (static_cast<size_t>(per_frame) != want)
+    return r.fail(key + ".values_per_frame", "expected " + std::to_string(want) + " (3 + 4 per joint), found " + std::to_string(per_frame));
+  const auto bytes = base64_decode(data);
+  if (!bytes) return r.fail(key + ".data", "not valid base64");
+  if (bytes->size() != static_cast<size_t>(count) * want * 8)
+    return r.fail(key + ".data", "holds " + std::to_string(bytes->size()) + " bytes, expected " +
+                                     std::to_string(static_cast<size_t>(count) * want * 8) + " (count x values_per_frame x 8)");
+  std::vector<Pose> out;
+  out.reserve(count);
+  std::vector<double> v(want);
+  for (int i = 0; i < count; ++i) {
+    for (size_t k = 0; k < want; ++k) v[k] = double_from_le(bytes->data() + (i * want + k) * 8);
+    auto p = pose_from_values(r, v.data(), joints, key + "[" + std::to_string(i) + "]");
+    if (!p) return p.error();
+    out.push_back(std::move(*p));
+  }
+  return out;
+}
+
+json frame_block(const std::vector<Pose>& frames) {
+  std::vector<uint8_t> bytes;
+  auto put = [&](double v) {
+    uint64_t bits;
+    std::memcpy(&bits, &v, 8);
+    for (int i = 0; i < 8; ++i) bytes.push_back(uint8_t(bits >> (8 * i)));
+  };
+  const size_t per_frame = frames.empty() ? 3 : 3 + 4 * frames.front().local_rotations.size();
+  bytes.reserve(frames.size() * per_frame * 8);
+  for (const Pose& p : frames) {
+    for (int k = 0; k < 3; ++k) put(p.root_translation[k]);
+    for (const Quat& q : p.local_rotations) put(q.w()), put(q.x()), put(q.y()), put(q.z());
+  }
+  return {{"encoding", "base64-f64le"}, {"count", frames.size()}, {"values_per_frame", per_frame},
+          {"data", base64_encode(bytes.data(), bytes.size())}};
+}
+
+Result<Walker> read_walker(const Reader& r, const json& w, const Skeleton& skel, int version, const std::string& key) {
   // Sets are written by plm-stimuli and may carry keys a newer version adds.
   JsonObjectReader f(w, r.file, key + ".", UnknownKeys::allowed);
   f.required("id").required("frame_rate").required("period").required("seam_error").required("frames");
@@ -120,7 +197,7 @@ Result<Walker> read_walker(const Reader& r, const json& w, const Skeleton& skel,
   f.string("label", out.label);
   if (const json* source = f.value("source")) {
     if (!source->is_object()) f.fail("source", "expected an object");
-    else out.source = *source;
+    else out.source = source->dump();
   }
   f.numbers("style", out.style);
   f.number("frame_rate", out.loop.frame_rate, 1e-9, 1e6);
@@ -128,14 +205,21 @@ Result<Walker> read_walker(const Reader& r, const json& w, const Skeleton& skel,
   f.number("seam_error", out.seam_error, 0, 1e6);
   const json* frames = f.value("frames");
   if (auto e = f.finish()) return *e;
-  if (!frames->is_array() || frames->size() < 2) return r.fail(key + ".frames", "expected an array of at least 2 frames");
   out.loop.skeleton = skel;
-  for (size_t i = 0; i < frames->size(); ++i) {
-    auto p = read_frame(r, (*frames)[i], skel.joint_count(), key + ".frames[" + std::to_string(i) + "]");
-    if (!p) return p.error();
-    out.loop.frames.push_back(std::move(*p));
-  }
+  auto poses = version == 1 ? read_frame_arrays(r, *frames, skel.joint_count(), key + ".frames")
+                            : read_frame_block(r, *frames, skel.joint_count(), key + ".frames");
+  if (!poses) return poses.error();
+  out.loop.frames = std::move(*poses);
   return out;
+}
+
+// The source as written: an object, {} when unknown; text that is not a JSON
+// object (set by a caller) is kept as {"text": ...} rather than lost.
+json source_json(const Walker& w) {
+  if (w.source.empty()) return json::object();
+  json j = json::parse(w.source, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return {{"text", w.source}};
+  return j;
 }
 
 }  // namespace
@@ -162,22 +246,23 @@ std::string compute_stimulus_set_hash(const StimulusSet& set) {
   return h.hex_digest();
 }
 
-json walker_metadata(const StimulusSet& set) {
+std::string walker_metadata(const StimulusSet& set) {
   json a = json::array();
   for (const Walker& w : set.walkers) {
     json m = {{"id", w.id}, {"label", w.label}, {"period", w.period},
               {"frames", w.loop.frame_count()}, {"frame_rate", w.loop.frame_rate},
-              {"seam_error", w.seam_error}, {"source", w.source}};
+              {"seam_error", w.seam_error}, {"source", source_json(w)}};
     if (!w.style.empty()) m["style"] = w.style;
     a.push_back(m);
   }
-  return a;
+  return a.dump();
 }
 
-Status save_stimulus_set(const StimulusSet& set, const std::string& path) {
+Status save_stimulus_set(const StimulusSet& set, const std::string& path, int version) {
+  if (version != 1 && version != 2) return InputError{path, "", "cannot write stimulus set version " + std::to_string(version) + " (1 or 2)"};
   json j;
   j["format"] = "plm-stimulus-set";
-  j["version"] = 1;
+  j["version"] = version;
   j["name"] = set.name;
   const Skeleton& s = set.walkers.empty() ? mannequin_skeleton() : set.walkers.front().loop.skeleton;
   json offs = json::array(), ends = json::array();
@@ -190,8 +275,11 @@ Status save_stimulus_set(const StimulusSet& set, const std::string& path) {
   json walkers = json::array();
   for (const Walker& w : set.walkers) {
     json frames = json::array();
-    for (const Pose& p : w.loop.frames) frames.push_back(frame_json(p));
-    json jw = {{"id", w.id}, {"label", w.label}, {"source", w.source}, {"frame_rate", w.loop.frame_rate},
+    if (version == 1)
+      for (const Pose& p : w.loop.frames) frames.push_back(frame_json(p));
+    else
+      frames = frame_block(w.loop.frames);
+    json jw = {{"id", w.id}, {"label", w.label}, {"source", source_json(w)}, {"frame_rate", w.loop.frame_rate},
                {"period", w.period}, {"seam_error", w.seam_error}, {"frames", frames}};
     if (!w.style.empty()) jw["style"] = w.style;
     walkers.push_back(jw);
@@ -217,8 +305,8 @@ Result<StimulusSet> load_stimulus_set(const std::string& path) {
   f.ignore("format");
   int version = 0;
   f.integer("version", version, 0, 1 << 30);
-  if (!f.failed() && f.has("version") && version != 1)
-    f.fail("version", "unsupported stimulus set version (this build reads version 1)");
+  if (!f.failed() && f.has("version") && version != 1 && version != 2)
+    f.fail("version", "unsupported stimulus set version " + std::to_string(version) + " (this build reads versions 1 and 2)");
   StimulusSet set;
   f.string("name", set.name);
   f.strings("style_names", set.style_names);
@@ -231,7 +319,7 @@ Result<StimulusSet> load_stimulus_set(const std::string& path) {
   if (!skel) return skel.error();
   if (!walkers->is_array() || walkers->empty()) return r.fail("walkers", "expected a non-empty array");
   for (size_t i = 0; i < walkers->size(); ++i) {
-    auto w = read_walker(r, (*walkers)[i], *skel, "walkers[" + std::to_string(i) + "]");
+    auto w = read_walker(r, (*walkers)[i], *skel, version, "walkers[" + std::to_string(i) + "]");
     if (!w) return w.error();
     if (set.find(w->id)) return r.fail("walkers[" + std::to_string(i) + "].id", "duplicate walker id '" + w->id + "'");
     set.walkers.push_back(std::move(*w));
@@ -239,12 +327,6 @@ Result<StimulusSet> load_stimulus_set(const std::string& path) {
   set.hash = compute_stimulus_set_hash(set);
   if (hash != set.hash) return r.fail("hash", "content hash does not match the clip data (file edited or damaged)");
   return set;
-}
-
-Result<StimulusSet> open_stimulus_set(const std::string& path_or_builtin) {
-  if (!std::filesystem::exists(path_or_builtin) && is_builtin_set_name(path_or_builtin))
-    return builtin_stimulus_set(path_or_builtin);
-  return load_stimulus_set(path_or_builtin);
 }
 
 }  // namespace plm

@@ -3,16 +3,20 @@
 // walker, with a content hash that sessions and fitted metrics record.
 //
 // File format (JSON, documented in docs/plm-stimuli.md, "Stimulus-set file"):
-//   {"format": "plm-stimulus-set", "version": 1, "name": "...",
+//   {"format": "plm-stimulus-set", "version": 2, "name": "...",
 //    "skeleton": {"names": [...], "parents": [...], "offsets": [[x,y,z]...],
 //                 "end_offsets": [[x,y,z]...]},
 //    "style_names": [...],
 //    "walkers": [{"id": "M1", "label": "male", "source": {...},
 //                 "style": [...], "frame_rate": 120, "period": 1.1,
 //                 "seam_error": 0.6,
-//                 "frames": [[tx,ty,tz, w,x,y,z (per joint)...], ...]}],
+//                 "frames": {"encoding": "base64-f64le", "count": N,
+//                            "values_per_frame": 3 + 4·#J, "data": "..."}}],
 //    "hash": "<sha256 hex of the content>"}
-#include <nlohmann/json.hpp>
+// Version 2 packs each walker's frames [tx,ty,tz, w,x,y,z per joint] as
+// little-endian doubles in one base64 string; version 1 (still read) wrote
+// them as arrays of numbers, which took most of a session's start-up to parse.
+// Part of the runtime (plm_core): no JSON library in this header.
 #include <string>
 #include <vector>
 
@@ -24,7 +28,9 @@ namespace plm {
 struct Walker {
   std::string id;         // "M1", "F3", or the manifest's id
   std::string label;      // "male", "female", ... or "" when unknown
-  nlohmann::json source;  // {"file": ..., "options": {...}} or {"generator": {...}}
+  // JSON object text: {"file": ..., "options": {...}} or {"generator": {...}};
+  // "" when unknown. Written into the file as an object.
+  std::string source;
   std::vector<double> style;  // style vector (procedural walkers), may be empty
   double period = 0.0;        // seconds per gait cycle (two steps)
   double seam_error = 0.0;    // pose jump at the wrap / median frame-to-frame change
@@ -47,14 +53,15 @@ struct StimulusSet {
 // frame values (as IEEE doubles, little-endian), in order.
 std::string compute_stimulus_set_hash(const StimulusSet& set);
 
-// Walker metadata (id, label, period, frames, style) as JSON; sessions store it.
-nlohmann::json walker_metadata(const StimulusSet& set);
+// Walker metadata (id, label, period, frames, style, source) as the text of
+// a JSON array; sessions store it.
+std::string walker_metadata(const StimulusSet& set);
 
-Status save_stimulus_set(const StimulusSet& set, const std::string& path);
-// Validates structure, sizes, finite numbers, unit quaternions and the hash.
+// Writes format version 2 (packed frames), or 1 (frames as number arrays,
+// for readers of older plm versions).
+Status save_stimulus_set(const StimulusSet& set, const std::string& path, int version = 2);
+// Reads versions 1 and 2. Validates structure, sizes, finite numbers, unit
+// quaternions and the hash.
 Result<StimulusSet> load_stimulus_set(const std::string& path);
-
-// Either a stimulus-set file, or the name of a built-in set ("default21").
-Result<StimulusSet> open_stimulus_set(const std::string& path_or_builtin);
 
 }  // namespace plm

@@ -1,6 +1,8 @@
-// Loads a fitted metric and a stimulus set, prints the perceptual distance
-// of two walkers and the nearest neighbour of the first.
-//   metric_distance METRIC.json SET.json|default21 A B
+// Loads a fitted metric and a stimulus-set file, prints the perceptual
+// distance of two walkers and the nearest neighbour of the first. Links the
+// runtime alone (plm::metric): write a built-in set to a file first with
+// `plm-stimuli builtin default21 --out SET.json`.
+//   metric_distance METRIC.json SET.json A B
 #include <cstdio>
 #include <limits>
 #include <string>
@@ -10,12 +12,12 @@
 
 int main(int argc, char** argv) {
   if (argc != 5) {
-    std::fprintf(stderr, "usage: metric_distance METRIC.json SET A B\n");
+    std::fprintf(stderr, "usage: metric_distance METRIC.json SET.json A B\n");
     return 2;
   }
   auto metric = plm::Metric::load(argv[1]);
   if (!metric) return std::fprintf(stderr, "%s\n", metric.error().to_string().c_str()), 2;
-  auto set = plm::open_stimulus_set(argv[2]);
+  auto set = plm::load_stimulus_set(argv[2]);
   if (!set) return std::fprintf(stderr, "%s\n", set.error().to_string().c_str()), 2;
   const plm::Walker* a = set->find(argv[3]);
   const plm::Walker* b = set->find(argv[4]);

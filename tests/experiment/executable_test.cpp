@@ -21,6 +21,7 @@
 #include "experiment/trial_plan.h"
 #include "process.h"
 #include "schema/session_db.h"
+#include "stimuli/procedural_walker.h"
 
 extern char** environ;
 
@@ -540,7 +541,7 @@ void person_session(const std::string& path, int n) {
   info.software_version = "test";
   info.stimulus_set_name = set.name;
   info.stimulus_set_hash = set.hash;
-  info.walkers_json = plm::walker_metadata(set).dump();
+  info.walkers_json = plm::walker_metadata(set);
   auto db = SessionDb::create(path, info, plan);
   ASSERT_TRUE(db.ok()) << db.error().to_string();
   SessionLog log(*db, "person");

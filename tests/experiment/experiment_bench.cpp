@@ -2,11 +2,19 @@
 // sessions in under 2 s in total. Run: build-*/tests/experiment/experiment_bench
 #include <benchmark/benchmark.h>
 
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>  // environ
+
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "experiment/headless_runner.h"
 #include "experiment/session_log.h"
 #include "experiment/trial_plan.h"
+#include "stimuli/procedural_walker.h"
+#include "stimuli/stimulus_set.h"
 
 using namespace plm::experiment;
 
@@ -86,5 +94,45 @@ void BM_BalancedPlan189(benchmark::State& state) {
 BENCHMARK(BM_BalancedPlan189)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+
+// 29 separate plm-experiment processes, one whole headless 63-trial session
+// each into its own database, one after another as a lab's pilot script runs
+// them. The argument is what --stimuli names: the built-in set, or the same
+// set written as a version-2 (packed frames) or version-1 (number arrays) file.
+// Goals: the file <= 2 s, the built-in set <= 1 s for all 29.
+void BM_29Processes(benchmark::State& state, std::string stimuli) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("plm-bench-proc-" + plm::schema::new_uuid());
+  fs::create_directories(dir);
+  std::string set_arg = "default21";
+  if (stimuli != "builtin") {
+    set_arg = (dir / ("set-" + stimuli + ".json")).string();
+    if (!plm::save_stimulus_set(set21(), set_arg, stimuli == "v1" ? 1 : 2).ok()) std::abort();
+    state.counters["set_MB"] = static_cast<double>(fs::file_size(set_arg)) / 1e6;
+  }
+  const std::string tool = PLM_BINARY_DIR "/experiment/plm-experiment";
+  const std::string observer = PLM_SOURCE_DIR "/experiment/observers/default21-style-observer.json";
+  int run = 0;
+  for (auto _ : state) {
+    for (int k = 0; k < 29; ++k) {
+      const std::string db = (dir / ("s" + std::to_string(run++) + ".sqlite")).string();
+      std::vector<std::string> args = {tool, "--participant", "P" + std::to_string(k), "--db", db, "--headless",
+                                       "--simulate", observer, "--seed", std::to_string(k + 1), "--stimuli", set_arg};
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      pid_t pid;
+      if (posix_spawn(&pid, tool.c_str(), nullptr, nullptr, argv.data(), environ) != 0) std::abort();
+      int status = 0;
+      waitpid(pid, &status, 0);
+      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) std::abort();
+    }
+  }
+  fs::remove_all(dir);
+}
+BENCHMARK_CAPTURE(BM_29Processes, builtin, std::string("builtin"))->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK_CAPTURE(BM_29Processes, set_file_v2, std::string("v2"))->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK_CAPTURE(BM_29Processes, set_file_v1, std::string("v1"))->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -9,6 +9,7 @@
 
 #if PLM_HAVE_METRIC
 #include "metric/metric.h"
+#include "stimuli/procedural_walker.h"
 #endif
 
 using namespace plm::experiment;

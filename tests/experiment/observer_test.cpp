@@ -12,6 +12,7 @@
 
 #include "experiment/trial_plan.h"
 #include "schema/session_db.h"
+#include "stimuli/procedural_walker.h"
 
 using namespace plm::experiment;
 namespace fs = std::filesystem;

@@ -16,6 +16,7 @@
 #include "metric/metric.h"
 #include "plot/svg_check.h"
 #include "stimuli/stimulus_set.h"
+#include "stimuli/procedural_walker.h"
 
 namespace {
 

@@ -25,7 +25,7 @@ TEST(MetricFile, RoundTripKeepsEveryFieldAndTheDistance) {
   m.stimulus_set_hash = "abc";
   m.terms = {{plm::Component::angles, plm::Shaping::sigmoid, 1.0, 0.5, {1, 0, 2, 0, 0.5, 0, 0, 3, 0}},
              {plm::Component::velocities, plm::Shaping::power, 0.3, 1.0, {0, 0, 0, 0, 0, 1, 1, 1, 0}}};
-  m.fit = {{"rmse", 0.1}};
+  m.fit = R"({"rmse":0.1})";
   const std::string path = temp_file("rt.json", "");
   ASSERT_TRUE(m.save(path).ok());
   auto l = plm::Metric::load(path);
@@ -34,6 +34,7 @@ TEST(MetricFile, RoundTripKeepsEveryFieldAndTheDistance) {
   EXPECT_EQ(l->terms[0].group_weights, m.terms[0].group_weights);
   EXPECT_EQ(l->groups.names, m.groups.names);
   EXPECT_EQ(l->stimulus_set_hash, "abc");
+  EXPECT_EQ(l->fit, R"({"rmse":0.1})");
   EXPECT_DOUBLE_EQ(l->terms[1].n, 0.3);
   const plm::Walker a = plm::testing::synthetic_walker(0), b = plm::testing::synthetic_walker(1);
   EXPECT_DOUBLE_EQ(l->clip_distance(a, b), m.clip_distance(a, b));

@@ -1,6 +1,7 @@
 // Baking stimulus sets from manifests: manifest validation (one clear error
 // per broken input) and the real shared mocap walks baked into loops.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -190,13 +191,14 @@ TEST(Bake, SharedWalksManifestLoopsEveryWalk) {
     EXPECT_LE(w.seam_error, 2.0) << w.id;
     EXPECT_GE(w.loop.frame_count(), 2) << w.id;
     EXPECT_EQ(w.loop.skeleton.joint_count(), set->walkers.front().loop.skeleton.joint_count());
-    EXPECT_TRUE(w.source.contains("file") && w.source.contains("options")) << w.id;
+    const nlohmann::json source = nlohmann::json::parse(w.source);
+    EXPECT_TRUE(source.contains("file") && source.contains("options")) << w.id;
   }
   EXPECT_EQ(set->find("B1f")->label, "feminine");
   EXPECT_EQ(set->find("B2m")->label, "masculine");
   EXPECT_EQ(set->find("C07a")->label, "unknown");
-  EXPECT_EQ(set->find("C07a")->source["file"], "cmu-mb/07_01.bvh");
-  EXPECT_EQ(set->find("C07a")->source["options"]["first_frame"], 1);
+  EXPECT_EQ(nlohmann::json::parse(set->find("C07a")->source)["file"], "cmu-mb/07_01.bvh");
+  EXPECT_EQ(nlohmann::json::parse(set->find("C07a")->source)["options"]["first_frame"], 1);
   // The set saves and loads with the same hash.
   const std::string path = (fs::temp_directory_path() / "plm_bake_shared_walks.json").string();
   ASSERT_TRUE(save_stimulus_set(*set, path).ok());
@@ -220,8 +222,8 @@ TEST(Bake, HandGivenFrameRangeIsUsed) {
   e.options.last_frame = 250;
   auto part = bake_walker(e);
   ASSERT_TRUE(part.ok()) << part.error().to_string();
-  EXPECT_EQ(part->source["options"]["first_frame"], 40);
-  EXPECT_EQ(part->source["options"]["last_frame"], 250);
+  EXPECT_EQ(nlohmann::json::parse(part->source)["options"]["first_frame"], 40);
+  EXPECT_EQ(nlohmann::json::parse(part->source)["options"]["last_frame"], 250);
   // Same person, same gait: the period hardly changes with the stretch used.
   EXPECT_NEAR(part->period, whole->period, 0.05);
   // Too short a range for one cycle plus the blend window is refused.
@@ -286,7 +288,7 @@ TEST(Bake, FrameNumbersAreTheFilesOwn) {
   e.options.last_frame = 300;
   auto w = bake_walker(e);
   ASSERT_TRUE(w.ok()) << w.error().to_string();
-  const auto& o = w->source["options"];
+  const nlohmann::json o = nlohmann::json::parse(w->source)["options"];
   const int start = o["loop_start_frame"], a = o["steady_stretch"][0], b = o["steady_stretch"][1];
   EXPECT_GE(a, 100) << o.dump();
   EXPECT_LE(b, 300) << o.dump();
@@ -321,7 +323,7 @@ TEST(Bake, PeriodRangeReachesTheGaitSearch) {
   w = bake_walker(e);
   ASSERT_TRUE(w.ok()) << w.error().to_string();
   EXPECT_NEAR(w->period, 1.08, 0.1);
-  EXPECT_EQ(w->source["options"]["period_range"], nlohmann::json({0.8, 1.4}));
+  EXPECT_EQ(nlohmann::json::parse(w->source)["options"]["period_range"], nlohmann::json({0.8, 1.4}));
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The procedural gait generator and default21: distinct, deterministic,
 // grounded walkers with human joint ranges and the group tendencies.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -74,7 +75,7 @@ TEST(ProceduralWalker, Default21Has14MaleAnd7FemaleDistinctWalkers) {
       EXPECT_EQ(w.id[0], 'F') << w.id;
     }
     EXPECT_EQ(w.style.size(), set.style_names.size());
-    EXPECT_TRUE(w.source.contains("generator")) << w.id;
+    EXPECT_TRUE(nlohmann::json::parse(w.source).contains("generator")) << w.id;
   }
   EXPECT_EQ(male, 14);
   EXPECT_EQ(female, 7);
@@ -351,10 +352,10 @@ TEST(ProceduralWalker, F1AndM14SitWithTheOtherGroupInTheStyleTruth) {
     const std::string msg = d.ids[i] + ": to males " + std::to_string(g.male) + ", to females " + std::to_string(g.female);
     if (d.ids[i] == "F1" || d.ids[i] == "M14") {
       EXPECT_GT(ratio, 1.2) << msg;  // own group clearly further
-      EXPECT_EQ(set.walkers[i].source["generator"]["ambiguity"], 0.9) << msg;
+      EXPECT_EQ(nlohmann::json::parse(set.walkers[i].source)["generator"]["ambiguity"], 0.9) << msg;
     } else {
       EXPECT_LT(ratio, 0.9) << msg;  // own group clearly nearer
-      EXPECT_EQ(set.walkers[i].source["generator"]["ambiguity"], 0.0) << msg;
+      EXPECT_EQ(nlohmann::json::parse(set.walkers[i].source)["generator"]["ambiguity"], 0.0) << msg;
     }
   }
 }

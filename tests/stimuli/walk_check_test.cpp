@@ -2,6 +2,7 @@
 // a Y-up file read as Z up, legs or arms swapped left/right and wrong units are
 // refused with a message naming the cause and the option.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -180,7 +181,7 @@ TEST(WalkCheck, RigWithoutToesSecondSpineOrNeckBakesByDetection) {
   o.rename = {{"Spine1", "MidBack"}, {"Neck", "NeckBase"}};
   auto w = bake(s, o, UpAxis::y);
   ASSERT_TRUE(w.ok()) << w.error().to_string();
-  EXPECT_EQ(w->source["options"]["joint_map"], "cmu-mb");
+  EXPECT_EQ(nlohmann::json::parse(w->source)["options"]["joint_map"], "cmu-mb");
   auto full = bake(s, {}, UpAxis::y);
   ASSERT_TRUE(full.ok());
   EXPECT_NEAR(w->period, full->period, 0.02);
