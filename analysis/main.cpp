@@ -17,6 +17,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "analysis/balance.h"
 #include "analysis/inclusion.h"
 #include "analysis/report_writer.h"
 #include "analysis/session_loader.h"
@@ -192,6 +193,7 @@ int run_analyze(int argc, char** argv) {
     for (int i : a.agreement.misplaced) std::printf(" %s", study->walkers[i].id.c_str());
     std::printf("%s\n", a.agreement.misplaced.empty() ? " none" : "");
   }
+  std::printf("balance: %s\n", pa::balance_sentence(pa::study_balance(*study, *sel)).c_str());
   std::printf("wrote %s/{matrix.json,difference.csv,shown.csv,chosen.csv,summary.json,report.html,*.svg,*.pdf,*.png}\n", out.c_str());
   return 0;
 }

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <tuple>
 
+#include "analysis/balance.h"
+#include "analysis/demographics_summary.h"
 #include "analysis/figures.h"
 #include "plm/version.h"
 #include "plot/html.h"
@@ -169,6 +171,9 @@ json summary_json(const AnalysedStudy& s) {
     sessions.push_back({{"uuid", e.info.uuid}, {"participant", e.info.participant}, {"file", e.file},
                         {"status", schema::to_string(e.info.status)}, {"started_at", e.info.started_at},
                         {"mode", e.info.mode}});
+    // Counterbalancing (schema version 3): null when the session was not counterbalanced.
+    sessions.back()["participant_index"] = e.info.participant_index ? json(*e.info.participant_index) : json(nullptr);
+    sessions.back()["counterbalancing"] = e.info.counterbalancing.empty() ? json(nullptr) : json(e.info.counterbalancing);
   }
   j["sessions"] = sessions;
   json ex = json::array();
@@ -227,12 +232,17 @@ json summary_json(const AnalysedStudy& s) {
               {"negative_share", a.mds.negative_share},
               {"explained_2d", a.mds.explained_2d},
               {"imputation", "missing entries replaced by the mean of the present off-diagonal entries"}};
+  j["balance"] = to_json(study_balance(st, sel), ids);
+  const Demographics demo = study_demographics(st);
+  j["demographics"] = {{"fields", demo.fields}, {"summary", demographics_summary(demo, sel.participants)}};
   json table = json::array();
   for (const auto& p : sel.stats) {
     json row = {{"participant", p.participant}, {"sessions", p.sessions}, {"trials_answered", p.answered},
                 {"timeouts", p.timeouts}, {"aborted", p.aborted}, {"median_rt_s", num(p.median_rt_s)},
                 {"timeout_share", p.timeout_share}, {"dropped_frames", p.dropped_frames},
                 {"excluded", p.excluded.empty() ? json(nullptr) : json(p.excluded)}};
+    auto answers = demo.answers.find(p.participant);
+    row["demographics"] = answers == demo.answers.end() ? json(nullptr) : json::parse(answers->second.dump());
     row["agreement_top_pair"] = nullptr;
     row["agreement_correlation"] = nullptr;
     for (size_t k = 0; k < sel.participants.size(); ++k)
@@ -357,8 +367,30 @@ std::string report_html(const AnalysedStudy& s, const std::vector<ReportFigure>&
   }
   h += "</div>\n";
 
+  const StudyBalance bal = study_balance(st, sel);
+  h += "<h2 id=\"balance\">Counterbalancing</h2>\n<p>" + esc(balance_sentence(bal)) + ".</p>\n";
+  h += "<table><tr><th>walker</th><th>top left</th><th>top right</th><th>bottom left</th><th>bottom right</th>"
+       "<th>shown</th></tr>";
+  for (size_t w = 0; w < ids.size() && w < bal.position_counts.size(); ++w) {
+    h += "<tr><td>" + esc(ids[w]) + "</td>";
+    for (int c : bal.position_counts[w]) h += "<td class=\"num\">" + std::to_string(c) + "</td>";
+    h += "<td class=\"num\">" + std::to_string(bal.appearances[w]) + "</td></tr>";
+  }
+  h += "</table>\n";
+
+  const Demographics demo = study_demographics(st);
+  if (!demo.fields.empty()) {
+    h += "<h2 id=\"demographics\">Demographics</h2>\n<p>Over the " + std::to_string(sel.participants.size()) +
+         " counted participants (each participant's first session with answers):</p><ul>";
+    for (const auto& l : demographics_lines(demographics_summary(demo, sel.participants), demo.fields))
+      h += "<li>" + esc(l) + "</li>";
+    h += "</ul>\n";
+  }
+
   h += "<h2>Participants</h2>\n<table><tr><th>participant</th><th>sessions</th><th>answered</th><th>timeouts</th>"
-       "<th>median RT (s)</th><th>dropped frames</th><th>chose the rest's closest pair</th><th>r with the rest</th><th>excluded</th></tr>";
+       "<th>median RT (s)</th><th>dropped frames</th><th>chose the rest's closest pair</th><th>r with the rest</th><th>excluded</th>";
+  for (const auto& f : demo.fields) h += "<th>" + esc(f) + "</th>";
+  h += "</tr>";
   for (const auto& p : sel.stats) {
     std::string top = "", cor = "";
     for (size_t k = 0; k < sel.participants.size(); ++k)
@@ -369,7 +401,9 @@ std::string report_html(const AnalysedStudy& s, const std::vector<ReportFigure>&
     h += "<tr><td>" + esc(p.participant) + "</td><td class=\"num\">" + std::to_string(p.sessions.size()) + "</td><td class=\"num\">" +
          std::to_string(p.answered) + "</td><td class=\"num\">" + std::to_string(p.timeouts) + "</td><td class=\"num\">" +
          fmt(p.median_rt_s, "%.2f") + "</td><td class=\"num\">" + std::to_string(p.dropped_frames) + "</td><td class=\"num\">" + top +
-         "</td><td class=\"num\">" + cor + "</td><td>" + esc(p.excluded) + "</td></tr>";
+         "</td><td class=\"num\">" + cor + "</td><td>" + esc(p.excluded) + "</td>";
+    for (const auto& f : demo.fields) h += "<td>" + esc(demographic_cell(demo, p.participant, f)) + "</td>";
+    h += "</tr>";
   }
   h += "</table>\n<p>Chance for &ldquo;chose the rest's closest pair&rdquo; is 1 in 6 (17 %).</p>\n";
   if (s.provenance) h += plot::provenance_html(*s.provenance);

@@ -23,9 +23,11 @@ if(PLM_BUILD_GUI AND PLM_EXPERIMENT_GL_SOURCES)
   target_include_directories(plm_experiment_gl PUBLIC
     $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
   target_include_directories(plm_experiment_gl PRIVATE ${STB_INCLUDE_DIR})
+  # On-screen text: cairo rasterises DejaVu Sans, found by fontconfig (as the figures do).
+  target_include_directories(plm_experiment_gl PRIVATE ${PLM_CAIRO_INCLUDE_DIRS})
   target_link_libraries(plm_experiment_gl
     PUBLIC plm_experiment PkgConfig::GLFW3 PkgConfig::EPOXY PkgConfig::X11 Threads::Threads
-    PRIVATE plm_version)
+    PRIVATE plm_version ${PLM_CAIRO_LIBRARIES})
 endif()
 
 add_executable(plm-experiment main.cpp)

@@ -2,12 +2,18 @@
 
 #include <csignal>
 #include <filesystem>
+#include <map>
 #include <ostream>
 #include <random>
 
+#include "experiment/counterbalance.h"
+#include "experiment/demographics.h"
 #include "experiment/headless_runner.h"
+#include "experiment/screen_text.h"
+#include "experiment/session_csv.h"
 #include "experiment/session_lock.h"
 #include "experiment/session_log.h"
+#include "experiment/system_check.h"
 #include "experiment/trial_plan.h"
 #include "plm/version.h"
 #include "stimuli/procedural_walker.h"
@@ -241,25 +247,23 @@ std::string compare_attempts(const std::vector<schema::AttemptRecord>& a, const 
   return "";
 }
 
-int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::ostream& out, std::ostream& err) {
-  // ---- tool actions ----
-  if (!o.write_config.empty()) {
-    StudyConfig c;
-    if (auto s = write_study_config(c, o.write_config, o.force); !s) {
-      InputError e = s.error();
-      if (e.message == "file already exists") e.message += " (use --force to replace it)";
-      return bad(err, e);
-    }
-    out << "wrote the default study configuration to " << o.write_config << "\n";
-    return 0;
-  }
+namespace {
 
-  StudyConfig config;
-  if (!o.config_path.empty()) {
-    auto c = load_study_config(o.config_path);
-    if (!c) return bad(err, c.error());
-    config = *c;
+// ---- tool actions ----
+
+int write_default_config(const ExperimentOptions& o, std::ostream& out, std::ostream& err) {
+  StudyConfig c;
+  if (auto s = write_study_config(c, o.write_config, o.force); !s) {
+    InputError e = s.error();
+    if (e.message == "file already exists") e.message += " (use --force to replace it)";
+    return bad(err, e);
   }
+  out << "wrote the default study configuration to " << o.write_config << "\n";
+  return 0;
+}
+
+// The window the options ask for; creates the screenshot folder.
+Result<WindowRequest> window_request(const ExperimentOptions& o, const StudyConfig& config) {
   WindowRequest wr;
   wr.fullscreen = o.fullscreen;
   wr.monitor = o.monitor;
@@ -269,109 +273,127 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
   if (!o.screenshot_dir.empty()) {
     std::error_code ec;
     fs::create_directories(o.screenshot_dir, ec);
-    if (ec) return bad(err, InputError{o.screenshot_dir, "", "cannot create the screenshot folder: " + ec.message()});
+    if (ec) return InputError{o.screenshot_dir, "", "cannot create the screenshot folder: " + ec.message()};
   }
+  return wr;
+}
 
-  if (!o.preview.empty() || o.benchmark_frames > 0) {
-    std::string set_name = o.preview.empty() ? o.stimuli : o.preview.front();
-    auto set = open_stimulus_set(set_name);
-    if (!set) return bad(err, set.error());
-    if (!window.run_preview) {
-      err << "plm-experiment: this build has no window front end (built without PLM_BUILD_GUI)\n";
-      return 2;
-    }
-    Status s = Ok{};
-    if (o.benchmark_frames > 0) {
-      s = window.run_frame_benchmark(wr, *set, config, o.benchmark_frames);
-    } else {
-      std::vector<std::string> ids(o.preview.begin() + 1, o.preview.end());
-      for (const auto& id : ids)
-        if (!set->find(id)) return bad(err, InputError{set_name, "walker " + id, "no such walker in the set"});
-      s = window.run_preview(wr, *set, config, ids, o.preview_frames);
-    }
-    if (!s) return bad(err, s.error());
-    return 0;
-  }
-
-  // ---- a session ----
-  if (o.db.empty()) {
-    err << "plm-experiment: --db FILE is required (see --help)\n";
+// --preview and --benchmark-frames: a window without a session.
+int run_window_tool(const ExperimentOptions& o, const WindowHooks& window, const WindowRequest& wr,
+                    const StudyConfig& config, std::ostream& err) {
+  std::string set_name = o.preview.empty() ? o.stimuli : o.preview.front();
+  auto set = open_stimulus_set(set_name);
+  if (!set) return bad(err, set.error());
+  if (!window.run_preview) {
+    err << "plm-experiment: this build has no window front end (built without PLM_BUILD_GUI)\n";
     return 2;
   }
-  const bool replay = !o.replay_path.empty();
-  const bool headless = o.headless;
-  if (o.headless && o.simulate_path.empty() && !replay) {
-    err << "plm-experiment: --headless needs --simulate OBSERVER.json or --replay SESSION.sqlite (nobody to answer)\n";
-    return 2;
+  Status s = Ok{};
+  if (o.benchmark_frames > 0) {
+    s = window.run_frame_benchmark(wr, *set, config, o.benchmark_frames);
+  } else {
+    std::vector<std::string> ids(o.preview.begin() + 1, o.preview.end());
+    for (const auto& id : ids)
+      if (!set->find(id)) return bad(err, InputError{set_name, "walker " + id, "no such walker in the set"});
+    s = window.run_preview(wr, *set, config, ids, o.preview_frames);
   }
-  if (!headless && !window.run_session) {
-    err << "plm-experiment: this build has no window front end (built without PLM_BUILD_GUI); use --headless "
-           "(with --simulate OBSERVER.json or --replay SESSION.sqlite)\n";
-    return 2;
-  }
+  if (!s) return bad(err, s.error());
+  return 0;
+}
 
+// --check: the pre-session check's table; 0 when every check passed, 1 otherwise.
+int run_check_tool(const ExperimentOptions& o, const WindowHooks& window, const WindowRequest& wr,
+                   const StudyConfig& config, std::ostream& out, std::ostream& err) {
   auto set = open_stimulus_set(o.stimuli);
   if (!set) return bad(err, set.error());
+  std::function<Result<std::vector<CheckRow>>()> display;
+  if (window.run_check) display = [&] { return window.run_check(wr, *set, config); };
+  return run_check(o.db, config.check, display, out);
+}
 
-  std::optional<ObserverConfig> observer_config;
-  if (!o.simulate_path.empty()) {
-    auto c = load_observer_config(o.simulate_path);
-    if (!c) return bad(err, c.error());
-    observer_config = *c;
-  }
+// ---- a session ----
 
-  // A replay takes the recorded session's configuration, seed and plan.
-  std::optional<schema::SessionInfo> recorded_info;
-  std::vector<schema::PlannedScreen> recorded_plan;
-  std::vector<schema::AttemptRecord> recorded_attempts;
-  if (replay) {
-    auto src = schema::SessionDb::open_read_only(o.replay_path);
-    if (!src) return bad(err, src.error());
-    auto info = src->session();
-    if (!info) return bad(err, info.error());
-    auto plan = src->plan();
-    if (!plan) return bad(err, plan.error());
-    auto att = src->attempts();
-    if (!att) return bad(err, att.error());
-    if (info->stimulus_set_hash != set->hash)
-      return bad(err, InputError{o.replay_path, "session",
-                                 "recorded on stimulus set " + info->stimulus_set_name + " (hash " +
-                                     info->stimulus_set_hash.substr(0, 12) + "), not " + set->name + " (hash " +
-                                     set->hash.substr(0, 12) + "); pass its set with --stimuli"});
-    auto c = study_config_from_json(nlohmann::json::parse(info->config_json, nullptr, false), o.replay_path + ":config");
-    if (!c) return bad(err, c.error());
-    config = *c;
-    recorded_info = *info;
-    recorded_plan = *plan;
-    recorded_attempts = *att;
-  }
+// The configuration as the screens show it: "{participant}" in the texts
+// replaced by the participant's id (the recorded configuration keeps the placeholder).
+StudyConfig with_participant(StudyConfig c, const std::string& participant) {
+  const std::map<std::string, std::string> v{{"participant", participant}};
+  for (std::string* t : {&c.texts.instructions, &c.texts.fixation, &c.texts.pause, &c.texts.end, &c.texts.form,
+                         &c.texts.practice, &c.texts.break_text})
+    *t = replace_placeholders(*t, v);
+  return c;
+}
 
-  // ---- the database: new, resumed, or refused ----
-  // One writer per database for the whole session (a second one is refused).
-  auto lock = SessionLock::acquire(o.db);
-  if (!lock) return bad(err, lock.error());
-  std::error_code ec;
+// A usage error of the session options, as one line; nullopt when they are usable.
+std::optional<std::string> session_usage_error(const ExperimentOptions& o, const WindowHooks& window) {
+  if (o.db.empty()) return "plm-experiment: --db FILE is required (see --help)";
+  // The id is shown on screen ({participant}) and stored as text.
+  if (first_invalid_utf8(o.participant) != std::string::npos)
+    return "plm-experiment: --participant: not valid UTF-8";
+  const bool replay = !o.replay_path.empty();
+  if (o.headless && o.simulate_path.empty() && !replay)
+    return "plm-experiment: --headless needs --simulate OBSERVER.json or --replay SESSION.sqlite (nobody to answer)";
+  if (!o.headless && !window.run_session)
+    return "plm-experiment: this build has no window front end (built without PLM_BUILD_GUI); use --headless "
+           "(with --simulate OBSERVER.json or --replay SESSION.sqlite)";
+  return std::nullopt;
+}
+
+// The session a replay re-runs: its record, and its configuration.
+struct Recording {
+  schema::SessionInfo info;
+  std::vector<schema::PlannedScreen> plan;
+  std::vector<schema::AttemptRecord> attempts;
+  StudyConfig config;
+};
+
+Result<Recording> read_recording(const std::string& path, const StimulusSet& set) {
+  auto src = schema::SessionDb::open_read_only(path);
+  if (!src) return src.error();
+  auto info = src->session();
+  if (!info) return info.error();
+  auto plan = src->plan();
+  if (!plan) return plan.error();
+  auto att = src->attempts();
+  if (!att) return att.error();
+  if (info->stimulus_set_hash != set.hash)
+    return InputError{path, "session",
+                      "recorded on stimulus set " + info->stimulus_set_name + " (hash " +
+                          info->stimulus_set_hash.substr(0, 12) + "), not " + set.name + " (hash " +
+                          set.hash.substr(0, 12) + "); pass its set with --stimuli"};
+  auto c = study_config_from_json(nlohmann::json::parse(info->config_json, nullptr, false), path + ":config");
+  if (!c) return c.error();
+  return Recording{*info, *plan, *att, *c};
+}
+
+// What a session runs on once its database is open (new or resumed).
+struct PreparedSession {
   std::optional<schema::SessionDb> db;
+  StudyConfig config;
   std::vector<schema::PlannedScreen> plan;
   ResumePoint resume;
   double start_s = 0;
-  long long seed = 0;
-  schema::SessionInfo info;
-  bool created = false;  // this run made the file (removed again if the session cannot start)
-  const std::string responder = responder_of(replay, observer_config.has_value());
-  // The observer is built (its truth loaded) before any file is created.
-  std::optional<SimulatedObserver> observer;
-  auto make_observer = [&](long long session_seed) -> std::optional<InputError> {
-    if (!observer_config) return std::nullopt;
-    auto ob = SimulatedObserver::create(*observer_config, *set, session_seed);
-    if (!ob) return ob.error();
-    observer.emplace(std::move(*ob));
-    return std::nullopt;
-  };
+  schema::SessionInfo info;  // as found (resumed) or as created
+  bool created = false;      // this run made the file (removed again if the session cannot start)
+  std::optional<SimulatedObserver> observer;  // built (its truth loaded) before any file is created
+};
+
+std::optional<InputError> make_observer(const std::optional<ObserverConfig>& c, const StimulusSet& set,
+                                        long long session_seed, std::optional<SimulatedObserver>& observer) {
+  if (!c) return std::nullopt;
+  auto ob = SimulatedObserver::create(*c, set, session_seed);
+  if (!ob) return ob.error();
+  observer.emplace(std::move(*ob));
+  return std::nullopt;
+}
+
+// Whether --db still names a session to continue after --force or a session
+// that never started moved it aside (with a line on `err` saying so).
+Result<bool> database_in_the_way(const ExperimentOptions& o, std::ostream& err) {
+  std::error_code ec;
   bool exists = fs::exists(o.db, ec) || fs::is_symlink(o.db, ec);
   if (exists && o.force && !o.resume) {
     auto moved = move_aside(o.db);
-    if (!moved) return bad(err, moved.error());
+    if (!moved) return moved.error();
     err << "plm-experiment: moved the old " << o.db << " aside to " << *moved << "\n";
     exists = false;
   }
@@ -379,126 +401,185 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
     // A session that never reached its first screen (killed while the window
     // opened) holds nothing of a participant: it does not block a new one.
     auto never = never_started_session(o.db);
-    if (!never) return bad(err, never.error());
+    if (!never) return never.error();
     if (*never) {
       auto moved = move_aside(o.db);
-      if (!moved) return bad(err, moved.error());
+      if (!moved) return moved.error();
       err << "plm-experiment: " << o.db << " held a session that never started; moved it aside to " << *moved << "\n";
       exists = false;
     }
   }
-  if (exists) {
-    auto d = schema::SessionDb::open_for_append(o.db);
-    if (!d) return bad(err, d.error());
-    auto si = d->session();
-    if (!si) return bad(err, si.error());
-    info = *si;
-    auto att = d->attempts();
-    if (!att) return bad(err, att.error());
-    auto ev = d->events();
-    if (!ev) return bad(err, ev.error());
-    if (info.status == schema::SessionStatus::running) {
-      // We hold the lock, so nobody runs it now: the previous run died without ending it.
-      double t = last_time(*att, *ev);
-      d->append_event({t, schema::utc_now_iso8601(), "crashed", "found running at start; marked crashed"});
-      d->set_status(schema::SessionStatus::crashed, "");
-      info.status = schema::SessionStatus::crashed;
-      err << "plm-experiment: " << o.db << ": session " << info.uuid << " was left running; marked crashed\n";
-    }
-    auto c = study_config_from_json(nlohmann::json::parse(info.config_json, nullptr, false), o.db + ":config");
-    if (!c) return bad(err, c.error());
-    auto p = d->plan();
-    if (!p) return bad(err, p.error());
-    resume = resume_point(*att);
-    const bool used_up = info.status != schema::SessionStatus::completed && plan_used_up(*p, resume, *c);
-    if (!o.resume) {
-      std::string what = info.status == schema::SessionStatus::completed
-                             ? "holds a completed session; use a new --db, or --force to move it aside"
-                         : used_up ? "holds a session that ended when its plan ran out (every planned screen was "
-                                     "shown); it cannot be continued: use a new --db, or --force to move it aside"
-                                   : std::string("holds an unfinished session (") + schema::to_string(info.status) +
-                                         "); use --resume to continue it or --force to move it aside";
-      return bad(err, InputError{o.db, "", what});
-    }
-    if (info.status == schema::SessionStatus::completed)
-      return bad(err, InputError{o.db, "", "the session is already completed; nothing to resume"});
-    if (used_up)
-      return bad(err, InputError{o.db, "", "the session's plan is used up (every planned screen was shown); it "
-                                           "cannot be continued: start a new session with a new --db"});
-    if (!o.participant.empty() && o.participant != info.participant)
-      return bad(err, InputError{o.db, "session", "belongs to participant " + info.participant + ", not " + o.participant});
-    if (info.stimulus_set_hash != set->hash)
-      return bad(err, InputError{o.db, "session", "was recorded on stimulus set " + info.stimulus_set_name +
-                                                      " with another hash; pass the same set with --stimuli"});
-    if (auto mix = responder_mix(info, responder); !mix.empty() && !o.mix_responders)
-      return bad(err, InputError{o.db, "session", mix + " (add --mix-responders to do so on purpose; plm-analyze "
-                                                        "then leaves the session out unless --include-mixed)"});
-    config = *c;  // the session continues under its own configuration
-    plan = *p;
-    start_s = last_time(*att, *ev) + 1.0;
-    seed = info.seed;
-    if (auto e = make_observer(seed)) return bad(err, *e);
-    if (auto mix = responder_mix(info, responder); !mix.empty())
-      d->append_event({start_s, schema::utc_now_iso8601(), "mixed_responders", "resumed by " + responder + " (--mix-responders)"});
-    if (auto s = d->set_status(schema::SessionStatus::running, ""); !s) return bad(err, s.error());
-    db.emplace(std::move(*d));
-    out << "resuming session " << info.uuid << " of " << info.participant << ": " << resume.answered << " of "
-        << config.trials << " trials answered\n";
-  } else {
-    if (o.resume) return bad(err, InputError{o.db, "", "no such session database to resume"});
-    if (o.participant.empty() && !replay) {
-      err << "plm-experiment: --participant ID is required (see --help)\n";
-      return 2;
-    }
-    seed = o.seed ? *o.seed : config.seed ? *config.seed : random_seed();
-    if (replay) seed = recorded_info->seed;
-    config.seed = seed;
-    if (auto e = make_observer(seed)) return bad(err, *e);
-    if (replay) {
-      plan = recorded_plan;
-    } else {
-      auto p = make_study_plan(config, set->ids(), seed);
-      if (!p) {
-        InputError e = p.error();
-        e.file = o.stimuli;
-        return bad(err, e);
-      }
-      plan = *p;
-    }
-    info.uuid = schema::new_uuid();
-    info.participant = replay ? (o.participant.empty() ? recorded_info->participant : o.participant) : o.participant;
-    info.started_at = schema::utc_now_iso8601();
-    info.status = schema::SessionStatus::running;
-    info.seed = seed;
-    info.design = config.design;
-    info.config_json = to_json(config).dump();
-    info.mode = replay ? "replay" : headless ? "headless" : "window";
-    if (observer_config) info.observer_json = to_json(*observer_config).dump();
-    if (replay) info.observer_json = nlohmann::json{{"replay", o.replay_path}, {"session", recorded_info->uuid}}.dump();
-    info.software_version = kVersion;
-    info.stimulus_set_name = set->name;
-    info.stimulus_set_hash = set->hash;
-    info.walkers_json = walker_metadata(*set);
-    auto d = schema::SessionDb::create(o.db, info, plan);
-    if (!d) return bad(err, d.error());
-    db.emplace(std::move(*d));
-    created = true;
-  }
+  return exists;
+}
 
-  // ---- run ----
-  SessionLog log(*db, responder);
-  TrialScheduler scheduler(config, plan, log, resume);
+// Opens the existing session in --db to continue it, or refuses with why.
+Status resume_session(const ExperimentOptions& o, const StimulusSet& set, const std::string& responder,
+                      const std::optional<ObserverConfig>& observer_config, PreparedSession& p, std::ostream& out,
+                      std::ostream& err) {
+  auto d = schema::SessionDb::open_for_append(o.db);
+  if (!d) return d.error();
+  auto si = d->session();
+  if (!si) return si.error();
+  schema::SessionInfo& info = p.info;
+  info = *si;
+  auto att = d->attempts();
+  if (!att) return att.error();
+  auto ev = d->events();
+  if (!ev) return ev.error();
+  if (info.status == schema::SessionStatus::running) {
+    // We hold the lock, so nobody runs it now: the previous run died without ending it.
+    double t = last_time(*att, *ev);
+    d->append_event({t, schema::utc_now_iso8601(), "crashed", "found running at start; marked crashed"});
+    d->set_status(schema::SessionStatus::crashed, "");
+    info.status = schema::SessionStatus::crashed;
+    err << "plm-experiment: " << o.db << ": session " << info.uuid << " was left running; marked crashed\n";
+  }
+  auto c = study_config_from_json(nlohmann::json::parse(info.config_json, nullptr, false), o.db + ":config");
+  if (!c) return c.error();
+  auto plan = d->plan();
+  if (!plan) return plan.error();
+  p.resume = resume_point(*att);
+  const bool used_up = info.status != schema::SessionStatus::completed && plan_used_up(*plan, p.resume, *c);
+  if (!o.resume) {
+    std::string what = info.status == schema::SessionStatus::completed
+                           ? "holds a completed session; use a new --db, or --force to move it aside"
+                       : used_up ? "holds a session that ended when its plan ran out (every planned screen was "
+                                   "shown); it cannot be continued: use a new --db, or --force to move it aside"
+                                 : std::string("holds an unfinished session (") + schema::to_string(info.status) +
+                                       "); use --resume to continue it or --force to move it aside";
+    return InputError{o.db, "", what};
+  }
+  if (info.status == schema::SessionStatus::completed)
+    return InputError{o.db, "", "the session is already completed; nothing to resume"};
+  if (used_up)
+    return InputError{o.db, "", "the session's plan is used up (every planned screen was shown); it "
+                                "cannot be continued: start a new session with a new --db"};
+  if (!o.participant.empty() && o.participant != info.participant)
+    return InputError{o.db, "session", "belongs to participant " + info.participant + ", not " + o.participant};
+  if (info.stimulus_set_hash != set.hash)
+    return InputError{o.db, "session", "was recorded on stimulus set " + info.stimulus_set_name +
+                                           " with another hash; pass the same set with --stimuli"};
+  if (auto mix = responder_mix(info, responder); !mix.empty() && !o.mix_responders)
+    return InputError{o.db, "session", mix + " (add --mix-responders to do so on purpose; plm-analyze "
+                                             "then leaves the session out unless --include-mixed)"};
+  p.config = *c;  // the session continues under its own configuration
+  p.plan = *plan;
+  p.start_s = last_time(*att, *ev) + 1.0;
+  if (auto e = make_observer(observer_config, set, info.seed, p.observer)) return *e;
+  if (auto mix = responder_mix(info, responder); !mix.empty())
+    d->append_event({p.start_s, schema::utc_now_iso8601(), "mixed_responders", "resumed by " + responder + " (--mix-responders)"});
+  if (auto s = d->set_status(schema::SessionStatus::running, ""); !s) return s.error();
+  p.db.emplace(std::move(*d));
+  out << "resuming session " << info.uuid << " of " << info.participant << ": " << p.resume.answered << " of "
+      << p.config.trials << " trials answered\n";
+  return Ok{};
+}
+
+// What a new session records about its participant beyond the id: the
+// demographic answers and the place in a counterbalanced study.
+struct ParticipantSetup {
+  std::string demographics_json;                // "" = none given (the window form may fill it in)
+  std::optional<Counterbalance> counterbalance;  // unset: the study does not counterbalance
+};
+
+// Checked before any file is touched. Answers: --demographics FILE.json, else
+// the observer file's demographics key (a replay keeps the recorded ones).
+Result<ParticipantSetup> participant_setup(const ExperimentOptions& o, const StudyConfig& config,
+                                           const std::optional<ObserverConfig>& observer, const Recording* recording) {
+  ParticipantSetup s;
+  if (o.resume && !o.demographics_path.empty())
+    return InputError{"--demographics", "", "only for a new session (a resumed session keeps the answers it recorded)"};
+  if (o.resume) return s;  // a resumed session keeps what it recorded
+  if (!o.demographics_path.empty()) {
+    auto d = load_demographics(o.demographics_path, config.demographics);
+    if (!d) return d.error();
+    s.demographics_json = *d;
+  } else if (recording) {
+    s.demographics_json = recording->info.demographics_json;
+  } else if (observer && !observer->demographics.is_null()) {
+    auto d = validated_demographics(observer->demographics, config.demographics, o.simulate_path, "demographics.");
+    if (!d) return d.error();
+    s.demographics_json = *d;
+  }
+  if (!recording) {
+    auto a = assign_counterbalance(config, o.config_path, o.participant, o.participant_index, o.seed);
+    if (!a) return a.error();
+    s.counterbalance = *a;
+  }
+  return s;
+}
+
+// Creates --db with a new session (a replay's on the recorded plan and seed).
+Status create_session(const ExperimentOptions& o, const StimulusSet& set, StudyConfig config,
+                      const std::optional<ObserverConfig>& observer_config, const Recording* recording,
+                      const ParticipantSetup& setup, PreparedSession& p) {
+  if (o.resume) return InputError{o.db, "", "no such session database to resume"};
+  const std::optional<Counterbalance>& cb = setup.counterbalance;
+  const std::string participant = cb ? cb->participant : o.participant;
+  if (participant.empty() && !recording) return InputError{"plm-experiment", "", "--participant ID is required (see --help)"};
+  long long seed = cb ? cb->session_seed : o.seed ? *o.seed : config.seed ? *config.seed : random_seed();
+  if (recording) seed = recording->info.seed;
+  // Counterbalanced, the recorded configuration keeps the study's seed (the
+  // session's own seed is derived from it and the participant's index).
+  config.seed = cb ? cb->study_seed : seed;
+  if (auto e = make_observer(observer_config, set, seed, p.observer)) return *e;
+  if (recording) {
+    p.plan = recording->plan;
+  } else {
+    auto plan = cb ? make_counterbalanced_plan(config, set.ids(), *cb) : make_study_plan(config, set.ids(), seed);
+    if (!plan) {
+      InputError e = plan.error();
+      e.file = o.stimuli;
+      return e;
+    }
+    p.plan = *plan;
+  }
+  schema::SessionInfo& info = p.info;
+  info.uuid = schema::new_uuid();
+  info.participant = recording ? (o.participant.empty() ? recording->info.participant : o.participant) : participant;
+  info.demographics_json = setup.demographics_json;
+  if (cb) record_counterbalance(*cb, info);
+  if (recording) copy_counterbalance(recording->info, info);
+  info.started_at = schema::utc_now_iso8601();
+  info.status = schema::SessionStatus::running;
+  info.seed = seed;
+  info.design = config.design;
+  info.config_json = to_json(config).dump();
+  info.mode = recording ? "replay" : o.headless ? "headless" : "window";
+  if (observer_config) info.observer_json = to_json(*observer_config).dump();
+  if (recording) info.observer_json = nlohmann::json{{"replay", o.replay_path}, {"session", recording->info.uuid}}.dump();
+  info.software_version = kVersion;
+  info.stimulus_set_name = set.name;
+  info.stimulus_set_hash = set.hash;
+  info.walkers_json = walker_metadata(set);
+  auto d = schema::SessionDb::create(o.db, info, p.plan);
+  if (!d) return d.error();
+  p.db.emplace(std::move(*d));
+  p.config = config;
+  p.created = true;
+  return Ok{};
+}
+
+// Runs the prepared session to its end, headless or in the window; the exit code.
+int run_prepared_session(const ExperimentOptions& o, const WindowHooks& window, WindowRequest wr,
+                         const StimulusSet& set, PreparedSession& p, const Recording* recording,
+                         const std::string& responder, std::ostream& out, std::ostream& err) {
+  schema::SessionDb& db = *p.db;
+  SessionLog log(db, responder);
+  // The screens show the participant's id where the texts say {participant}.
+  const StudyConfig shown = with_participant(p.config, p.info.participant);
+  TrialScheduler scheduler(shown, p.plan, log, p.resume);
   install_signal_handlers();
   int rc = 0;
   std::optional<ReplayResponder> rep;
   std::optional<ObserverResponder> obs;
   Responder* answerer = nullptr;  // null: a person answers (windowed)
-  if (replay) answerer = &rep.emplace(recorded_attempts);
-  else if (observer) answerer = &obs.emplace(*observer);
-  SessionEnd end{*db, scheduler, config, plan, o.db, out, err};
-  if (headless) {
+  if (recording) answerer = &rep.emplace(recording->attempts);
+  else if (p.observer) answerer = &obs.emplace(*p.observer);
+  SessionEnd end{db, scheduler, p.config, p.plan, o.db, out, err};
+  if (o.headless) {
     HeadlessOptions ho;
-    ho.start_s = start_s;
+    ho.start_s = p.start_s;
     ho.time_scale = o.realtime ? o.time_scale : 0.0;
     ho.stop = &g_stop;
     Status s = run_headless(scheduler, *answerer, ho);
@@ -508,36 +589,108 @@ int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::o
     }
   } else {
     auto on_display = [&](const DisplayReport& d) {
-      db->set_display(d.gl_vendor, d.gl_renderer, d.width, d.height, d.refresh_hz);
+      db.set_display(d.gl_vendor, d.gl_renderer, d.width, d.height, d.refresh_hz);
+      // The pre-session check's measurements and the stimulus size, at every start.
+      record_session_check(db, d.stimulus_size_json, d.check, p.config.check, err);
     };
-    wr.start_s = start_s;  // a resumed session's clock continues where it stopped
+    wr.start_s = p.start_s;  // a resumed session's clock continues where it stopped
     // The X server went away: the front end has aborted the scheduler; record the end.
     wr.on_display_lost = [&] { return end.finish(0); };
-    const size_t events_before = event_count(*db);
-    auto r = window.run_session(wr, *set, config, scheduler, answerer, on_display, g_stop);
+    // A person whose answers are not recorded yet fills in the participant form first.
+    std::optional<InputError> form_error;
+    wr.participant_form = !answerer && p.info.demographics_json.empty() && !p.config.demographics.empty();
+    wr.on_form_done = [&](const std::string& json) {
+      Status s = db.set_demographics(json);
+      if (!s) form_error = s.error();
+      return s;
+    };
+    const size_t events_before = event_count(db);
+    auto r = window.run_session(wr, set, shown, scheduler, answerer, on_display, g_stop);
     if (!r) {
-      if (!started_since(*db, events_before)) {
+      if (!started_since(db, events_before)) {
         // Nothing was shown: leave the database as it was before this run.
-        if (created) {
-          db.reset();
+        if (p.created) {
+          p.db.reset();
           remove_database(o.db);
         } else {
-          db->set_status(info.status, info.ended_at);
+          db.set_status(p.info.status, p.info.ended_at);
         }
         return bad(err, r.error());
       }
       if (!scheduler.finished()) scheduler.abort(0, "window: " + r.error().message);
-      db->set_status(schema::SessionStatus::aborted, schema::utc_now_iso8601());
+      db.set_status(schema::SessionStatus::aborted, schema::utc_now_iso8601());
       return bad(err, r.error());
     }
     if (scheduler.sink_error()) {
       err << "plm-experiment: " << scheduler.sink_error()->to_string() << "\n";
       rc = 1;
+    } else if (form_error) {
+      err << "plm-experiment: " << form_error->to_string() << "\n";
+      rc = 1;
     }
   }
   if (!scheduler.finished()) scheduler.abort(0, "front end returned early");
-  if (replay && rc == 0) return end.compare_replay(recorded_attempts, o.replay_path, headless);
-  return end.finish(rc);
+  if (recording && rc == 0) return end.compare_replay(recording->attempts, o.replay_path, o.headless);
+  const int code = end.finish(rc);
+  // Completed: the session's tidy CSV beside its database (experiment/session_csv.h).
+  return code == 0 ? finish_session_csv(db, p.config, out, err) : code;
+}
+
+// A session from the options: checks, the database (new, resumed or
+// refused), the run and its summary.
+int run_session(const ExperimentOptions& o, const WindowHooks& window, const WindowRequest& wr,
+                StudyConfig config, std::ostream& out, std::ostream& err) {
+  if (auto usage = session_usage_error(o, window)) {
+    err << *usage << "\n";
+    return 2;
+  }
+  auto set = open_stimulus_set(o.stimuli);
+  if (!set) return bad(err, set.error());
+  std::optional<ObserverConfig> observer_config;
+  if (!o.simulate_path.empty()) {
+    auto c = load_observer_config(o.simulate_path);
+    if (!c) return bad(err, c.error());
+    observer_config = *c;
+  }
+  // A replay takes the recorded session's configuration, seed and plan.
+  std::optional<Recording> recording;
+  if (!o.replay_path.empty()) {
+    auto r = read_recording(o.replay_path, *set);
+    if (!r) return bad(err, r.error());
+    recording = std::move(*r);
+    config = recording->config;
+  }
+  auto setup = participant_setup(o, config, observer_config, recording ? &*recording : nullptr);
+  if (!setup) return bad(err, setup.error());
+  // One writer per database for the whole session (a second one is refused).
+  auto lock = SessionLock::acquire(o.db);
+  if (!lock) return bad(err, lock.error());
+  const std::string responder = responder_of(recording.has_value(), observer_config.has_value());
+  auto exists = database_in_the_way(o, err);
+  if (!exists) return bad(err, exists.error());
+  PreparedSession p;
+  const Recording* rec = recording ? &*recording : nullptr;
+  Status opened = *exists ? resume_session(o, *set, responder, observer_config, p, out, err)
+                          : create_session(o, *set, config, observer_config, rec, *setup, p);
+  if (!opened) return bad(err, opened.error());
+  return run_prepared_session(o, window, wr, *set, p, rec, responder, out, err);
+}
+
+}  // namespace
+
+int run_experiment(const ExperimentOptions& o, const WindowHooks& window, std::ostream& out, std::ostream& err) {
+  if (!o.write_config.empty()) return write_default_config(o, out, err);
+  StudyConfig config;
+  if (!o.config_path.empty()) {
+    auto c = load_study_config(o.config_path);
+    if (!c) return bad(err, c.error());
+    config = *c;
+  }
+  auto wr = window_request(o, config);
+  if (!wr) return bad(err, wr.error());
+  if (o.check) return run_check_tool(o, window, *wr, config, out, err);
+  if (!o.preview.empty() || o.benchmark_frames > 0) return run_window_tool(o, window, *wr, config, err);
+  return run_session(o, window, *wr, config, out, err);
 }
 
 }  // namespace plm::experiment

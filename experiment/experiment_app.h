@@ -38,6 +38,9 @@ struct ExperimentOptions {
   std::string screenshot_dir;  // windowed: save first frames of each screen kind
   int preview_frames = 0;      // preview: stop after this many frames (0 = until closed)
   bool mix_responders = false; // --resume may continue with another responder (person / simulated / replay)
+  bool check = false;          // --check: the pre-session check (experiment/system_check.h); exit 0 / 1
+  std::string demographics_path;          // --demographics FILE.json: the session's demographic answers
+  std::optional<int> participant_index;   // --participant-index K: the participant's place in a counterbalanced study
 };
 
 // The window front end, injected by main.cpp when the build has one (the
@@ -52,11 +55,17 @@ struct WindowRequest {
   // lost, after the scheduler was aborted; records the end and returns the
   // exit code the process then exits with.
   std::function<int()> on_display_lost;
+  // The participant form before the instructions (a person's session without
+  // demographics yet); on_form_done stores its answers (session.demographics).
+  bool participant_form = false;
+  std::function<Status(const std::string& demographics_json)> on_form_done;
 };
 struct DisplayReport {
   std::string gl_vendor, gl_renderer;
   int width = 0, height = 0;
   double refresh_hz = 0;
+  std::string stimulus_size_json;  // session.stimulus_size (experiment/visual_angle.h)
+  std::vector<CheckRow> check;     // the display rows of the pre-session check, measured at the start
 };
 struct WindowHooks {
   std::function<Result<int>(const WindowRequest&, const StimulusSet&, const StudyConfig&, TrialScheduler&,
@@ -67,6 +76,9 @@ struct WindowHooks {
                        int)>
       run_preview;
   std::function<Status(const WindowRequest&, const StimulusSet&, const StudyConfig&, int)> run_frame_benchmark;
+  // --check: the display rows (experiment/gl/display_check.h).
+  std::function<Result<std::vector<CheckRow>>(const WindowRequest&, const StimulusSet&, const StudyConfig&)>
+      run_check;
 };
 
 // Exit codes: 0 completed (or a tool action done), 2 bad usage or input (one

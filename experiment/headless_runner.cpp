@@ -39,7 +39,7 @@ Status run_headless(TrialScheduler& s, Responder& responder, const HeadlessOptio
       s.update(t);
       continue;
     }
-    if (sc.kind != ScreenKind::trial) {  // paused or instructions: nothing drives them here
+    if (sc.kind != ScreenKind::trial) {  // paused, instructions, practice explanation, break: passed at once
       s.resume(t);
       s.proceed(t);
       continue;

@@ -34,13 +34,15 @@ plm::experiment::WindowHooks window_hooks() {
                      std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                          std::chrono::duration<double>(r.start_s));
     w.on_display_lost = r.on_display_lost;
+    w.participant_form = r.participant_form;
+    w.on_form_done = r.on_form_done;
     return w;
   };
   h.run_session = [options](const WindowRequest& r, const plm::StimulusSet& set, const StudyConfig& c,
                             TrialScheduler& s, Responder* o,
                             const std::function<void(const DisplayReport&)>& ready, const std::atomic<bool>& stop) {
     return run_windowed_session(options(r), set, c, s, o, [&](const DisplayInfo& d) {
-      ready(DisplayReport{d.gl_vendor, d.gl_renderer, d.width, d.height, d.refresh_hz});
+      ready(DisplayReport{d.gl_vendor, d.gl_renderer, d.width, d.height, d.refresh_hz, d.stimulus_size_json, d.check});
     }, stop);
   };
   h.run_preview = [options](const WindowRequest& r, const plm::StimulusSet& set, const StudyConfig& c,
@@ -49,6 +51,9 @@ plm::experiment::WindowHooks window_hooks() {
   };
   h.run_frame_benchmark = [options](const WindowRequest& r, const plm::StimulusSet& set, const StudyConfig& c,
                                     int frames) { return run_frame_benchmark(options(r), set, c, frames); };
+  h.run_check = [options](const WindowRequest& r, const plm::StimulusSet& set, const StudyConfig& c) {
+    return run_display_check(options(r), set, c);
+  };
 #endif
   return h;
 }
@@ -98,9 +103,20 @@ static int run(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--screenshots", o.screenshot_dir, "save the first frame of each screen kind as PNG here");
   app.add_option("--write-config", o.write_config, "write the default study configuration to FILE and exit");
+  app.add_flag("--check", o.check,
+               "check the display, timing, input and the --db folder against the configuration's check "
+               "thresholds, print the table and exit (0 all passed, 1 a check failed)");
   app.add_flag("--mix-responders", o.mix_responders,
                "with --resume: continue a session with another responder than recorded (a person's session "
                "with --simulate); plm-analyze leaves such sessions out unless --include-mixed");
+  app.add_option("--demographics", o.demographics_path,
+                 "FILE.json: the participant's demographic answers (field: value), checked against the study's "
+                 "fields (a simulated session: else the observer file's demographics key)");
+  int participant_index = 0;
+  app.add_option("--participant-index", participant_index,
+                 "K: the participant's place (0-based) in a counterbalanced study (else --participant is looked up "
+                 "in the configuration's counterbalancing.participants)")
+      ->transform(plm::cli::whole_number(0, 1000000).description(""));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -110,6 +126,7 @@ static int run(int argc, char** argv) {
     return 2;
   }
   if (app.count("--seed")) o.seed = std::stoll(seed_text);  // validated by seed_number()
+  if (app.count("--participant-index")) o.participant_index = participant_index;
   return plm::experiment::run_experiment(o, window_hooks(), std::cout, std::cerr);
 }
 

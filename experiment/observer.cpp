@@ -139,6 +139,10 @@ Result<ObserverConfig> observer_config_from_json(const nlohmann::json& j, const 
   f.number("timeout_rate", c.timeout_rate, 0, 1);
   f.number("first_click_fraction", c.first_click_fraction, 0, 1);
   f.integer64("seed", c.seed);
+  if (const nlohmann::json* d = f.value("demographics"); d && !d->is_null()) {
+    if (!d->is_object()) f.fail("demographics", "expected an object of answers (field: value), found " + json_type_name(*d));
+    else c.demographics = *d;
+  }
   if (auto e = f.finish()) return *e;
   if (!has_truth) return InputError{file, "key truth", "missing (expected {\"kind\": ..., \"path\": ...})"};
   if (kind == "style") c.truth_kind = TruthKind::style;
@@ -174,6 +178,7 @@ nlohmann::json to_json(const ObserverConfig& c) {
                       {"timeout_rate", c.timeout_rate},
                       {"first_click_fraction", c.first_click_fraction}};
   j["seed"] = c.seed ? nlohmann::json(*c.seed) : nlohmann::json(nullptr);
+  if (!c.demographics.is_null()) j["demographics"] = c.demographics;
   return j;
 }
 

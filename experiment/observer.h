@@ -50,6 +50,10 @@ struct ObserverConfig {
   double timeout_rate = 0.02;
   double first_click_fraction = 0.6;
   std::optional<long long> seed;
+  // The simulated participant's answers to the study's demographic fields
+  // (key "demographics", a JSON object; experiment/demographics.h checks it
+  // against the study configuration); null when the file has none.
+  nlohmann::json demographics;
   std::string source_path;  // the observer file, for relative truth paths and errors
 };
 

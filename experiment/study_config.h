@@ -9,6 +9,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "experiment/counterbalance.h"
+#include "experiment/demographics.h"
+#include "experiment/system_check.h"
+#include "experiment/visual_angle.h"
 #include "stimuli/result.h"
 
 namespace plm::experiment {
@@ -22,7 +26,22 @@ struct StudyTexts {
       "Press any key or click to begin.";
   std::string fixation = "{remaining} trials remaining";  // "{remaining}" is replaced
   std::string pause = "Paused.  C or click: continue   Q: quit";
-  std::string end = "Thank you! The session is complete.";
+  std::string end = "Thank you! The session is complete.";  // the end (debrief) screen
+  // Heading of the participant form (experiment/participant_form.h).
+  std::string form = "# Before we begin\nPlease answer these questions. Fields marked * are required.";
+  std::string form_submit = "Continue";  // the form's button
+  // Shown after the instructions when the session has practice trials to do
+  // ("" = no such screen); "{remaining}" is replaced by their number.
+  std::string practice;
+  // The break screen every break_every_trials; "{done}", "{total}", "{remaining}" are replaced.
+  std::string break_text =
+      "# Break\nYou have done {done} of {total} trials.\nRest your eyes for a moment.\n\n"
+      "Press any key or click to go on.";
+  // UTF-8 text files that replace instructions, practice, break and end when
+  // given ("" = none; JSON null); relative to the configuration file's
+  // folder. load_study_config reads them into the texts above, so a recorded
+  // configuration holds the texts themselves.
+  std::string instructions_file, practice_file, break_file, end_file;
 };
 
 struct StudyColours {
@@ -31,6 +50,7 @@ struct StudyColours {
   Rgb text{1.0, 1.0, 1.0};
   Rgb floor{0.42, 0.42, 0.42};
   Rgb wood{0.72, 0.53, 0.33};
+  Rgb error{1.0, 0.62, 0.55};  // the participant form's problems beside a field
 };
 
 struct StudyCamera {
@@ -51,11 +71,25 @@ struct StudyConfig {
   StudyTexts texts;
   StudyColours colours;
   StudyCamera camera;
+  // Stimulus size in degrees of visual angle (experiment/visual_angle.h); in
+  // pixels only (the default layout) while no viewing distance and screen width are known.
+  ViewingConfig viewing;
+  // The pre-session check's durations and thresholds (experiment/system_check.h, --check).
+  CheckConfig check;
+  // The participant form's fields, stored in session.demographics (experiment/demographics.h).
+  std::vector<DemographicField> demographics = default_demographic_fields();
+  // Across participants: which plan each one gets (experiment/counterbalance.h).
+  StudyCounterbalancing counterbalancing;
+  bool session_csv = true;  // a completed session's tidy CSV beside its database (experiment/session_csv.h)
   int window_width = 1280, window_height = 720;
+  int break_every_trials = 0;  // a break screen after every N answered real trials; 0 = none
+  double end_screen_s = 10.0;  // the end (debrief) screen stays until a key or click, or this long
 };
 
 // Reads and validates a study file. Unknown keys, wrong types and out-of-range
 // values are errors naming the key, e.g. "study.json:key time_limit_s: expected a number".
+// The texts.*_file files are read too (relative paths against the file's
+// folder); a missing or undecodable one is an error naming that file.
 Result<StudyConfig> load_study_config(const std::string& path);
 // The same from parsed JSON (`file` only names the source in errors).
 Result<StudyConfig> study_config_from_json(const nlohmann::json& j, const std::string& file);

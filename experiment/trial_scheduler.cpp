@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "experiment/screen_text.h"
+
 namespace plm::experiment {
 
 const char* to_string(InputMethod m) {
@@ -20,8 +22,16 @@ const char* to_string(ScreenKind k) {
     case ScreenKind::trial: return "trial";
     case ScreenKind::paused: return "paused";
     case ScreenKind::end: return "end";
+    case ScreenKind::form: return "form";
+    case ScreenKind::practice_intro: return "practice_intro";
+    case ScreenKind::break_screen: return "break";
   }
   return "";
+}
+
+bool is_message_screen(ScreenKind k) {
+  return k == ScreenKind::form || k == ScreenKind::instructions || k == ScreenKind::practice_intro ||
+         k == ScreenKind::break_screen;
 }
 
 ResumePoint resume_point(const std::vector<schema::AttemptRecord>& recorded) {
@@ -71,7 +81,7 @@ void TrialScheduler::log_event(double t, const std::string& kind, const std::str
   }
 }
 
-void TrialScheduler::start(double t) {
+void TrialScheduler::start(double t, bool participant_form) {
   if (started_) return;
   started_ = true;
   bool resumed = answered_ > 0 || practice_answered_ > 0 || next_slot_ > 0 || next_practice_slot_ > 0;
@@ -79,16 +89,43 @@ void TrialScheduler::start(double t) {
             resumed ? "answered " + std::to_string(answered_) + ", next slot " + std::to_string(next_slot_) : "");
   if (finished_) return;
   screen_ = ScreenState{};
-  screen_.kind = ScreenKind::instructions;
-  screen_.text = config_.texts.instructions;
+  screen_.kind = participant_form ? ScreenKind::form : ScreenKind::instructions;
+  screen_.text = participant_form ? config_.texts.form : config_.texts.instructions;
   screen_.trials_remaining = config_.trials - answered_;
   screen_.entered_s = t;
   if (answered_ >= config_.trials) finish(schema::SessionStatus::completed, t);
 }
 
+void TrialScheduler::form_done(double t) {
+  if (finished_ || screen_.kind != ScreenKind::form) return;
+  log_event(t, "participant_form", "completed");
+  if (finished_) return;
+  enter_message(ScreenKind::instructions, config_.texts.instructions, t);
+}
+
+void TrialScheduler::enter_message(ScreenKind kind, const std::string& text, double t) {
+  ScreenState s;
+  s.kind = kind;
+  s.text = text;
+  s.practice = in_practice();
+  s.trials_remaining = s.practice ? config_.practice_trials - practice_answered_ : config_.trials - answered_;
+  s.trial = (s.practice ? practice_answered_ : answered_) + 1;
+  s.attempt = s.practice ? practice_attempt_ : attempt_;
+  s.slot = s.practice ? next_practice_slot_ : next_slot_;
+  s.entered_s = t;
+  screen_ = s;
+}
+
 void TrialScheduler::proceed(double t) {
-  if (finished_ || screen_.kind != ScreenKind::instructions) return;
-  enter_fixation(t);
+  if (finished_) return;
+  if (screen_.kind == ScreenKind::instructions && in_practice() && !config_.texts.practice.empty()) {
+    const std::string remaining = std::to_string(config_.practice_trials - practice_answered_);
+    return enter_message(ScreenKind::practice_intro,
+                         replace_placeholders(config_.texts.practice, {{"remaining", remaining}}), t);
+  }
+  if (screen_.kind == ScreenKind::instructions || screen_.kind == ScreenKind::practice_intro ||
+      screen_.kind == ScreenKind::break_screen)
+    enter_fixation(t);
 }
 
 const schema::PlannedScreen* TrialScheduler::next_screen() const {
@@ -156,7 +193,7 @@ void TrialScheduler::frame_presented(double t, double refresh_period_s) {
 
 void TrialScheduler::select(int position, double t, InputMethod method) {
   if (finished_ || position < 0 || position > 3) return;
-  if (screen_.kind == ScreenKind::instructions) return proceed(t);
+  if (is_message_screen(screen_.kind)) return proceed(t);
   if (screen_.kind != ScreenKind::trial) return;
   // Before the first frame is visible there is nothing to choose from.
   if (!screen_.onset_s) return;
@@ -203,9 +240,11 @@ void TrialScheduler::end_attempt(schema::Outcome outcome, double t, InputMethod 
   a.ended_at = schema::utc_now_iso8601();
   current_ = nullptr;
   bool practice = screen_.practice;
+  break_due_ = false;
   if (outcome == schema::Outcome::answered) {
     (practice ? practice_answered_ : answered_)++;
     (practice ? practice_attempt_ : attempt_) = 1;
+    break_due_ = !practice && config_.break_every_trials > 0 && answered_ % config_.break_every_trials == 0;
   } else {
     (practice ? practice_attempt_ : attempt_)++;
   }
@@ -219,6 +258,13 @@ void TrialScheduler::end_attempt(schema::Outcome outcome, double t, InputMethod 
 void TrialScheduler::after_attempt(double t) {
   if (finished_) return;
   if (answered_ >= config_.trials) return finish(schema::SessionStatus::completed, t);
+  if (break_due_) {
+    break_due_ = false;
+    const std::map<std::string, std::string> values{{"done", std::to_string(answered_)},
+                                                    {"total", std::to_string(config_.trials)},
+                                                    {"remaining", std::to_string(config_.trials - answered_)}};
+    return enter_message(ScreenKind::break_screen, replace_placeholders(config_.texts.break_text, values), t);
+  }
   enter_fixation(t);
 }
 
@@ -250,6 +296,7 @@ void TrialScheduler::pause(double t) {
   log_event(t, "pause", to_string(from));
   if (from == ScreenKind::trial) end_attempt(schema::Outcome::aborted, t, InputMethod::simulated);
   if (finished_) return;
+  paused_screen_ = screen_;
   ScreenState s = screen_;
   s.kind = ScreenKind::paused;
   s.paused_from = from;
@@ -263,9 +310,9 @@ void TrialScheduler::resume(double t) {
   if (finished_ || screen_.kind != ScreenKind::paused) return;
   log_event(t, "resume", "");
   if (finished_) return;
-  if (screen_.paused_from == ScreenKind::instructions) {
-    screen_.kind = ScreenKind::instructions;
-    screen_.text = config_.texts.instructions;
+  if (is_message_screen(screen_.paused_from)) {
+    // Back to the screen the pause interrupted.
+    screen_ = paused_screen_;
     screen_.entered_s = t;
     return;
   }

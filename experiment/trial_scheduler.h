@@ -4,8 +4,17 @@
 // time of every input and presented frame; it reports each finished attempt
 // and each event to an AttemptSink the moment it happens.
 //
-// Screens: instructions -> (fixation -> trial)* -> end, with a pause overlay.
+// Screens: [form] -> instructions -> [practice_intro] -> (fixation -> trial
+// [-> break])* -> end, with a pause overlay.
 // Rules:
+//  - The participant form comes first when start() asks for it (a person in a
+//    window whose session has no demographics yet); form_done() leaves it.
+//  - The practice explanation (texts.practice) follows the instructions when
+//    the session is in its practice trials; any key or click leaves it.
+//  - With break_every_trials = N > 0, a break screen follows every N-th
+//    answered real trial (not the last); any key or click ends it.
+//  - Pausing on a message screen (form, instructions, practice explanation,
+//    break) and resuming returns to it.
 //  - A click (or key 1-4) highlights a walker; a second click on it deselects;
 //    the second selected walker ends the trial as answered (chosen_1 = the
 //    walker selected first, chosen_2 = second; first_click_s is the time the
@@ -39,8 +48,11 @@ namespace plm::experiment {
 enum class InputMethod { mouse, keyboard, simulated };
 const char* to_string(InputMethod m);
 
-enum class ScreenKind { instructions, fixation, trial, paused, end };
-const char* to_string(ScreenKind k);
+enum class ScreenKind { instructions, fixation, trial, paused, end, form, practice_intro, break_screen };
+const char* to_string(ScreenKind k);  // "break" for break_screen
+// Screens that wait for the participant to go on (form, instructions,
+// practice explanation, break).
+bool is_message_screen(ScreenKind k);
 
 // Where finished attempts and events go (a SessionDb in experiment/session_log.h).
 class AttemptSink {
@@ -53,7 +65,7 @@ class AttemptSink {
 // What the front end draws now.
 struct ScreenState {
   ScreenKind kind = ScreenKind::instructions;
-  std::string text;          // instructions / fixation / pause / end text (formatted); "" on a trial
+  std::string text;          // the screen's text (formatted markup, screen_text.h); "" on a trial
   int trials_remaining = 0;  // of the current kind (practice or real)
   bool practice = false;
   std::array<std::string, 4> walkers;  // by schema::Position, trial only
@@ -83,9 +95,13 @@ class TrialScheduler {
   TrialScheduler(const StudyConfig& config, std::vector<schema::PlannedScreen> plan, AttemptSink& sink,
                  ResumePoint resume = {});
 
-  // Shows the instruction screen (logs event "start" or "resume_session").
-  void start(double t);
-  // Leaves the instruction screen (any key or click there).
+  // Shows the participant form when `participant_form`, else the instruction
+  // screen (logs event "start" or "resume_session").
+  void start(double t, bool participant_form = false);
+  // The form was completed (its answers stored): logs event
+  // "participant_form" and shows the instructions.
+  void form_done(double t);
+  // Leaves the instruction, practice-explanation or break screen (any key or click there).
   void proceed(double t);
   // A frame became visible at t (right after its buffer swap).
   void frame_presented(double t_after_swap, double refresh_period_s);
@@ -115,6 +131,7 @@ class TrialScheduler {
   void enter_trial(double t);
   void end_attempt(schema::Outcome outcome, double t, InputMethod method);
   void after_attempt(double t);
+  void enter_message(ScreenKind kind, const std::string& text, double t);
   void finish(schema::SessionStatus status, double t);
   void log_event(double t, const std::string& kind, const std::string& detail);
   bool in_practice() const { return practice_answered_ < config_.practice_trials; }
@@ -130,6 +147,8 @@ class TrialScheduler {
   int answered_ = 0, practice_answered_ = 0;
   int next_slot_ = 0, next_practice_slot_ = 0;
   int attempt_ = 1, practice_attempt_ = 1;
+  bool break_due_ = false;  // the attempt that just ended completed a block of break_every_trials
+  ScreenState paused_screen_;  // the message screen a pause interrupted
   // The trial being shown.
   const schema::PlannedScreen* current_ = nullptr;
   std::array<double, 4> selected_at_{};

@@ -10,7 +10,7 @@ set(PLM_METRIC_RUNTIME_SOURCES
 set(PLM_METRIC_RUNTIME_PUBLIC_HEADERS
   clip_alignment.h components.h features.h metric.h shaping.h)
 # Runtime pieces added later are listed here when present.
-foreach(name frame_index motion_map_arrays)
+foreach(name frame_features frame_metric frame_index motion_map_arrays)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
     list(APPEND PLM_METRIC_RUNTIME_SOURCES ${name}.cpp)
     list(APPEND PLM_METRIC_RUNTIME_PUBLIC_HEADERS ${name}.h)

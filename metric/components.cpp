@@ -40,4 +40,14 @@ double term_distance(const MetricTerm& term, const WeightGroups& groups, const d
   return d;
 }
 
+std::vector<double> joint_weights(const MetricTerm& term, const WeightGroups& groups, int joints) {
+  std::vector<double> w(joints > 0 ? joints : 0, 0.0);
+  for (int g = 0; g < groups.group_count(); ++g) {
+    const double wg = g < static_cast<int>(term.group_weights.size()) ? term.group_weights[g] : 0.0;
+    for (int k : groups.joints[g])
+      if (k >= 0 && k < joints) w[k] += wg;
+  }
+  return w;
+}
+
 }  // namespace plm

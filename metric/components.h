@@ -14,4 +14,10 @@ void joint_differences(Component component, const WalkerFeatures& a, int i, cons
 // Σ_g w_g Σ_{k∈g} F(x_k) of one term; x holds #J per-joint differences.
 double term_distance(const MetricTerm& term, const WeightGroups& groups, const double* x);
 
+// The term's weight on each of `joints` joints: the sum of the weights of the
+// groups holding the joint (0 for a joint in no group; a group without a
+// weight counts 0), so that term_distance = Σ_k weight_k F(x_k). Joint
+// indices outside [0, joints) are ignored.
+std::vector<double> joint_weights(const MetricTerm& term, const WeightGroups& groups, int joints);
+
 }  // namespace plm

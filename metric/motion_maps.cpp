@@ -1,10 +1,11 @@
 #include "metric/motion_maps.h"
 
 #include <algorithm>
+#include <thread>
 
 #include "metric/clip_alignment.h"
-#include "metric/components.h"
 #include "metric/fit_figures.h"
+#include "metric/frame_metric.h"
 #include "plot/motion_map_figure.h"
 
 namespace plm {
@@ -47,12 +48,19 @@ Eigen::MatrixXd component_map(const WalkerFeatures& a, const WalkerFeatures& b, 
   const int n = a.samples, m = b.samples;
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, m);
   if (n == 0 || m == 0) return M;
-  std::vector<double> x(a.rotations[0].size());
+  // One Manhattan term weighting each listed joint once (twice if listed
+  // twice), through the runtime's float kernels on every core.
+  const int J = static_cast<int>(a.rotations[0].size());
+  std::vector<double> w(J, 0.0);
+  for (int k : joints)
+    if (k >= 0 && k < J) w[k] += 1.0;
+  auto metric = FrameMetric::create(J, {{component, Shaping::manhattan, 1.0, 1.0, std::move(w)}});
+  if (!metric) return M;
+  const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  auto map = metric->motion_map(pack_features(a), pack_features(b), threads);
+  if (!map) return M;
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      joint_differences(component, a, i, b, j, x.data());
-      for (int k : joints) M(i, j) += x[k];
-    }
+    for (int j = 0; j < m; ++j) M(i, j) = (*map)[static_cast<size_t>(i) * m + j];
   return M;
 }
 

@@ -11,7 +11,9 @@
 
 namespace plm {
 
-// N by N map of the summed per-joint differences of `joints` (radians, m or m/s).
+// N by N map of the summed per-joint differences of `joints` (radians, m or
+// m/s), computed in float by FrameMetric's kernels on every core (relative
+// error below 1e-6; metric/frame_metric.h).
 Eigen::MatrixXd component_map(const WalkerFeatures& a, const WalkerFeatures& b, Component component,
                               const std::vector<int>& joints);
 

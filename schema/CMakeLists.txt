@@ -10,7 +10,9 @@ add_custom_command(
   COMMENT "Embedding session database migrations"
   VERBATIM)
 
-add_library(plm_schema session_db.cpp ${PLM_MIGRATIONS_HEADER})
+# tidy_trials.cpp: the tidy trial CSV of session data, shared by plm-analyze
+# export and plm-experiment's per-session CSV.
+add_library(plm_schema session_db.cpp tidy_trials.cpp ${PLM_MIGRATIONS_HEADER})
 target_include_directories(plm_schema PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}>)
 target_include_directories(plm_schema PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(plm_schema PUBLIC SQLite::SQLite3 plm_stimuli)
+target_link_libraries(plm_schema PUBLIC SQLite::SQLite3 plm_stimuli PRIVATE nlohmann_json::nlohmann_json)

@@ -46,6 +46,12 @@ class Stmt {
   void bind(int i, const std::optional<double>& v) {
     if (v) sqlite3_bind_double(st_, i, *v); else sqlite3_bind_null(st_, i);
   }
+  void bind(int i, const std::optional<long long>& v) {
+    if (v) sqlite3_bind_int64(st_, i, *v); else sqlite3_bind_null(st_, i);
+  }
+  void bind(int i, const std::optional<int>& v) {
+    if (v) sqlite3_bind_int(st_, i, *v); else sqlite3_bind_null(st_, i);
+  }
   int step() { return sqlite3_step(st_); }
 
   std::string text(int c) const {
@@ -58,6 +64,10 @@ class Stmt {
   std::optional<double> opt_real(int c) const {
     return is_null(c) ? std::nullopt : std::optional<double>(real(c));
   }
+  std::optional<long long> opt_int64(int c) const {
+    return is_null(c) ? std::nullopt : std::optional<long long>(int64(c));
+  }
+  std::optional<int> opt_int(int c) const { return is_null(c) ? std::nullopt : std::optional<int>(int(int64(c))); }
 
  private:
   sqlite3* db_;
@@ -302,8 +312,9 @@ Status insert_session(sqlite3* db, const std::string& path, const SessionInfo& i
   Stmt st(db,
           "INSERT INTO session (uuid, participant, demographics, started_at, ended_at, status, seed, design,"
           " config, mode, observer, software_version, gl_vendor, gl_renderer, screen_width, screen_height,"
-          " refresh_hz, stimulus_set_name, stimulus_set_hash, walkers)"
-          " VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17,?18,?19,?20)");
+          " refresh_hz, stimulus_set_name, stimulus_set_hash, walkers, participant_index, counterbalancing,"
+          " study_seed, plan_seed, position_rotation)"
+          " VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17,?18,?19,?20,?21,?22,?23,?24,?25)");
   if (!st.ok()) return sql_error(path, "session", db);
   st.bind(1, i.uuid);
   st.bind(2, i.participant);
@@ -325,6 +336,11 @@ Status insert_session(sqlite3* db, const std::string& path, const SessionInfo& i
   st.bind(18, i.stimulus_set_name);
   st.bind(19, i.stimulus_set_hash);
   st.bind(20, i.walkers_json.empty() ? std::string("[]") : i.walkers_json);
+  st.bind(21, i.participant_index);
+  st.bind_or_null(22, i.counterbalancing);
+  st.bind(23, i.study_seed);
+  st.bind(24, i.plan_seed);
+  st.bind(25, i.position_rotation);
   if (st.step() != SQLITE_DONE) return sql_error(path, "session " + i.uuid, db);
   return Ok{};
 }
@@ -391,6 +407,33 @@ Status insert_event(sqlite3* db, const std::string& path, const std::string& uui
   st.bind(4, e.kind);
   st.bind_or_null(5, e.detail);
   if (st.step() != SQLITE_DONE) return sql_error(path, "event " + e.kind, db);
+  return Ok{};
+}
+
+// Schema version 4: the pre-session check's rows and the stimulus size.
+Status insert_check(sqlite3* db, const std::string& path, const std::string& uuid, const CheckRecord& c) {
+  Stmt st(db,
+          "INSERT INTO session_check (session_uuid, at, name, measured, value, unit, threshold, result)"
+          " VALUES (?1,?2,?3,?4,?5,?6,?7,?8)");
+  if (!st.ok()) return sql_error(path, "session_check", db);
+  st.bind(1, uuid);
+  st.bind(2, c.at.empty() ? utc_now_iso8601() : c.at);
+  st.bind(3, c.name);
+  st.bind(4, c.measured);
+  st.bind(5, c.value);
+  st.bind_or_null(6, c.unit);
+  st.bind_or_null(7, c.threshold);
+  st.bind(8, c.result);
+  if (st.step() != SQLITE_DONE) return sql_error(path, "session_check " + c.name, db);
+  return Ok{};
+}
+
+Status update_stimulus_size(sqlite3* db, const std::string& path, const std::string& uuid, const std::string& json) {
+  Stmt st(db, "UPDATE session SET stimulus_size = ?1 WHERE uuid = ?2");
+  if (!st.ok()) return sql_error(path, "session stimulus_size", db);
+  st.bind_or_null(1, json);
+  st.bind(2, uuid);
+  if (st.step() != SQLITE_DONE) return sql_error(path, "session stimulus_size", db);
   return Ok{};
 }
 
@@ -618,6 +661,39 @@ Status SessionDb::set_display(const std::string& gl_vendor, const std::string& g
   return s;
 }
 
+Status SessionDb::set_demographics(const std::string& demographics_json) {
+  if (session_uuid_.empty()) return InputError{path_, "session", "database not opened for a session"};
+  Status s = in_transaction(db_, path_, "session demographics", [&]() -> Status {
+    Stmt st(db_, "UPDATE session SET demographics = ?1 WHERE uuid = ?2");
+    if (!st.ok()) return sql_error(path_, "session demographics", db_);
+    st.bind_or_null(1, demographics_json);
+    st.bind(2, session_uuid_);
+    if (st.step() != SQLITE_DONE) return sql_error(path_, "session demographics", db_);
+    return Ok{};
+  });
+  if (s) checkpoint(db_);
+  return s;
+}
+
+Status SessionDb::set_stimulus_size(const std::string& stimulus_size_json) {
+  if (session_uuid_.empty()) return InputError{path_, "session", "database not opened for a session"};
+  Status s = in_transaction(db_, path_, "session stimulus_size",
+                            [&] { return update_stimulus_size(db_, path_, session_uuid_, stimulus_size_json); });
+  if (s) checkpoint(db_);
+  return s;
+}
+
+Status SessionDb::append_checks(const std::vector<CheckRecord>& rows) {
+  if (session_uuid_.empty()) return InputError{path_, "session_check", "database not opened for a session"};
+  Status s = in_transaction(db_, path_, "session_check", [&]() -> Status {
+    for (const auto& r : rows)
+      if (auto e = insert_check(db_, path_, session_uuid_, r); !e) return e;
+    return Ok{};
+  });
+  if (s) checkpoint(db_);
+  return s;
+}
+
 // ---- readers ----
 
 Result<std::vector<std::string>> SessionDb::session_uuids() const {
@@ -651,7 +727,8 @@ Result<SessionInfo> SessionDb::session(const std::string& uuid) const {
   Stmt st(db_,
           "SELECT uuid, participant, demographics, started_at, ended_at, status, seed, design, config, mode,"
           " observer, software_version, gl_vendor, gl_renderer, screen_width, screen_height, refresh_hz,"
-          " stimulus_set_name, stimulus_set_hash, walkers FROM session WHERE uuid = ?1");
+          " stimulus_set_name, stimulus_set_hash, walkers, participant_index, counterbalancing, study_seed,"
+          " plan_seed, position_rotation FROM session WHERE uuid = ?1");
   if (!st.ok()) return sql_error(path_, "session", db_);
   st.bind(1, *u);
   if (st.step() != SQLITE_ROW) return sql_error(path_, "session", db_);
@@ -676,6 +753,11 @@ Result<SessionInfo> SessionDb::session(const std::string& uuid) const {
   i.stimulus_set_name = st.text(17);
   i.stimulus_set_hash = st.text(18);
   i.walkers_json = st.text(19);
+  i.participant_index = st.opt_int(20);
+  i.counterbalancing = st.text(21);
+  i.study_seed = st.opt_int64(22);
+  i.plan_seed = st.opt_int64(23);
+  i.position_rotation = st.opt_int(24);
   Stmt r(db_, "SELECT DISTINCT responder FROM attempt WHERE session_uuid = ?1 AND responder IS NOT NULL ORDER BY 1");
   if (!r.ok()) return sql_error(path_, "attempt", db_);
   r.bind(1, *u);
@@ -760,6 +842,32 @@ Result<std::vector<EventRecord>> SessionDb::events(const std::string& uuid) cons
   return out;
 }
 
+Result<std::string> SessionDb::stimulus_size(const std::string& uuid) const {
+  auto u = resolve_uuid(uuid);
+  if (!u) return u.error();
+  Stmt st(db_, "SELECT stimulus_size FROM session WHERE uuid = ?1");
+  if (!st.ok()) return sql_error(path_, "session stimulus_size", db_);
+  st.bind(1, *u);
+  if (st.step() != SQLITE_ROW) return sql_error(path_, "session stimulus_size", db_);
+  return st.text(0);
+}
+
+Result<std::vector<CheckRecord>> SessionDb::checks(const std::string& uuid) const {
+  auto u = resolve_uuid(uuid);
+  if (!u) return u.error();
+  Stmt st(db_,
+          "SELECT at, name, measured, value, unit, threshold, result FROM session_check WHERE session_uuid = ?1"
+          " ORDER BY rowid");
+  if (!st.ok()) return sql_error(path_, "session_check", db_);
+  st.bind(1, *u);
+  std::vector<CheckRecord> out;
+  int rc;
+  while ((rc = st.step()) == SQLITE_ROW)
+    out.push_back(CheckRecord{st.text(0), st.text(1), st.text(2), st.opt_real(3), st.text(4), st.text(5), st.text(6)});
+  if (rc != SQLITE_DONE) return sql_error(path_, "session_check", db_);
+  return out;
+}
+
 Status SessionDb::copy_into(SessionDb& target) const {
   if (target.schema_version() != schema_version())
     return InputError{target.path_, "", "schema version " + std::to_string(target.schema_version()) +
@@ -782,6 +890,10 @@ Status SessionDb::copy_into(SessionDb& target) const {
     if (!at) return at.error();
     auto ev = events(u);
     if (!ev) return ev.error();
+    auto size = stimulus_size(u);
+    if (!size) return size.error();
+    auto ck = checks(u);
+    if (!ck) return ck.error();
     sqlite3* t = target.db_;
     const std::string& tp = target.path_;
     Status s = in_transaction(t, tp, "merge " + u, [&]() -> Status {
@@ -791,6 +903,9 @@ Status SessionDb::copy_into(SessionDb& target) const {
         if (auto r = insert_attempt(t, tp, u, a); !r) return r;
       for (const auto& e : *ev)
         if (auto r = insert_event(t, tp, u, e); !r) return r;
+      if (auto r = update_stimulus_size(t, tp, u, *size); !r) return r;
+      for (const auto& c : *ck)
+        if (auto r = insert_check(t, tp, u, c); !r) return r;
       return Ok{};
     });
     if (!s) return s;

@@ -39,6 +39,13 @@ struct SessionInfo {
   std::string stimulus_set_name;
   std::string stimulus_set_hash;
   std::string walkers_json;       // JSON array of walker metadata
+  // Counterbalancing across participants (schema version 3; see
+  // experiment/counterbalance.h): all unset when the session was not counterbalanced.
+  std::optional<int> participant_index;  // 0-based, in the study's participant list or count
+  std::string counterbalancing;          // the scheme ("latin_square"); "" = none
+  std::optional<long long> study_seed;   // the seed every plan of the study derives from
+  std::optional<long long> plan_seed;    // derived: the seed the participant's group's screens came from
+  std::optional<int> position_rotation;  // Latin-square row: position p of the group's plan shown at (p + r) mod 4
   // Read only (not a column): the distinct attempt.responder values of its
   // attempts, sorted ("person", "replay", "simulated"); empty before any attempt.
   std::vector<std::string> responders;
@@ -81,6 +88,17 @@ struct EventRecord {
   std::string at, kind, detail;
 };
 
+// One row of the pre-session check (experiment/system_check.h) as stored at
+// the start of a session (schema version 4, table session_check).
+struct CheckRecord {
+  std::string at;                // ISO 8601 UTC of the measurement
+  std::string name, measured;    // e.g. "refresh_rate", "59.94 Hz over 2.0 s (...)"
+  std::optional<double> value;   // the measured number, in `unit`
+  std::string unit;
+  std::string threshold;
+  std::string result;            // "pass" | "fail" | "n/a"
+};
+
 // ISO 8601 UTC "now", e.g. 2026-12-13T10:31:02.123Z
 std::string utc_now_iso8601();
 // A random RFC 4122 version-4 UUID.
@@ -121,6 +139,16 @@ class SessionDb {
   // Records the display once the window is up (vendor/renderer "" headless).
   Status set_display(const std::string& gl_vendor, const std::string& gl_renderer,
                      int screen_width, int screen_height, double refresh_hz);
+  // Records the participant's demographic answers (a JSON object, as
+  // experiment/demographics.h makes it; "" stores NULL), e.g. once the
+  // in-window form is filled in after the session was created.
+  Status set_demographics(const std::string& demographics_json);
+  // Records the stimulus size of this start (a JSON object, as
+  // experiment/visual_angle.h makes it; schema version 4). A resumed session
+  // overwrites it, as the display columns.
+  Status set_stimulus_size(const std::string& stimulus_size_json);
+  // Appends the rows of one pre-session check, in one transaction.
+  Status append_checks(const std::vector<CheckRecord>& rows);
   // The session this handle writes to (create / open_for_append); "" for
   // read-only or merged handles.
   const std::string& session_uuid() const { return session_uuid_; }
@@ -132,6 +160,10 @@ class SessionDb {
   // Ordered by practice, trial, attempt.
   Result<std::vector<AttemptRecord>> attempts(const std::string& uuid = "") const;
   Result<std::vector<EventRecord>> events(const std::string& uuid = "") const;
+  // The session's stimulus_size JSON ("" when none was recorded) and its
+  // check rows in the order they were stored.
+  Result<std::string> stimulus_size(const std::string& uuid = "") const;
+  Result<std::vector<CheckRecord>> checks(const std::string& uuid = "") const;
 
   // Copies every session here (session, plan, attempts, events) into `target`,
   // which must be an open writable database of the same schema version.

@@ -259,8 +259,8 @@ Mat4 look_at(const Eigen::Vector3f& eye, const Eigen::Vector3f& target, const Ei
   return m;
 }
 
-Mat4 perspective(float fov_y_rad, float aspect, float near_m, float far_m) {
-  const float t = 1.0f / std::tan(fov_y_rad / 2);
+// Focal length t = 1 / tan(fov_y / 2): y_ndc = t · y_view / -z_view.
+Mat4 perspective_focal(float t, float aspect, float near_m, float far_m) {
   Mat4 m = Mat4::Zero();
   m(0, 0) = t / aspect;
   m(1, 1) = t;
@@ -268,6 +268,18 @@ Mat4 perspective(float fov_y_rad, float aspect, float near_m, float far_m) {
   m(2, 3) = 2 * far_m * near_m / (near_m - far_m);
   m(3, 2) = -1;
   return m;
+}
+
+Mat4 perspective(float fov_y_rad, float aspect, float near_m, float far_m) {
+  return perspective_focal(1.0f / std::tan(fov_y_rad / 2), aspect, near_m, far_m);
+}
+
+Mat4 camera_view(const ViewCamera& cam) {
+  const float yaw = float(cam.yaw_deg * kPi / 180.0);
+  const Eigen::Vector3f eye(float(cam.distance_m) * std::sin(yaw), float(cam.height_m),
+                            float(cam.distance_m) * std::cos(yaw));
+  const Eigen::Vector3f target(0, float(cam.target_height_m), 0);
+  return look_at(eye, target, Eigen::Vector3f::UnitY());
 }
 
 }  // namespace
@@ -343,14 +355,17 @@ Status MannequinRenderer::init() {
   sphere_mesh(8, 12, v, idx);
   upload_mesh(sphere_.vao, sphere_.vbo, sphere_.ebo, sphere_.instances, v, idx, kBigBlobs);
   sphere_.index_count = int(idx.size());
+  sphere_vertices_ = v;
   v.clear(), idx.clear();
   sphere_mesh(5, 8, v, idx);
   upload_mesh(ball_.vao, ball_.vbo, ball_.ebo, ball_.instances, v, idx, kBlobCount - kBigBlobs);
   ball_.index_count = int(idx.size());
+  ball_vertices_ = v;
   v.clear(), idx.clear();
   cylinder_mesh(1, 10, v, idx);
   upload_mesh(cylinder_.vao, cylinder_.vbo, cylinder_.ebo, cylinder_.instances, v, idx, kSegmentCount);
   cylinder_.index_count = int(idx.size());
+  cylinder_vertices_ = v;
   v = {-1, 0, -1, 0, 1, 0, 1, 0, -1, 0, 1, 0, 1, 0, 1, 0, 1, 0, -1, 0, 1, 0, 1, 0};
   idx = {0, 3, 1, 1, 3, 2};
   upload_mesh(quad_.vao, quad_.vbo, quad_.ebo, quad_.instances, v, idx, kFloorCount);
@@ -359,9 +374,56 @@ Status MannequinRenderer::init() {
   ball_data_.assign(size_t(kBlobCount - kBigBlobs) * kFloats, 0.0f);
   cylinder_data_.assign(size_t(kSegmentCount) * kFloats, 0.0f);
   floor_data_.assign(size_t(kFloorCount) * kFloats, 0.0f);
+  compute_standing_points();
   if (GLenum e = glGetError(); e != GL_NO_ERROR)
     return InputError{"opengl", "", "error " + std::to_string(e) + " while creating the mannequin meshes"};
   return Ok{};
+}
+
+void MannequinRenderer::compute_standing_points() {
+  // The rest pose standing on the floor: pelvis at its rest height above the origin.
+  const Skeleton& skeleton = mannequin_skeleton();
+  Pose rest;
+  rest.root_translation = Vec3(0, mannequin_pelvis_height(), 0);
+  rest.local_rotations.assign(skeleton.joint_count(), Quat::Identity());
+  build_instances(forward_kinematics(skeleton, rest));
+  standing_points_.clear();
+  // Each vertex placed as the body shader places it (scale, taper, rotation, translation).
+  auto add = [&](const std::vector<float>& mesh, const std::vector<float>& data, int count) {
+    for (int i = 0; i < count; ++i) {
+      const float* o = &data[size_t(i) * kFloats];
+      Eigen::Matrix3d R;
+      for (int c = 0; c < 3; ++c) R.col(c) = Vec3(o[4 * c], o[4 * c + 1], o[4 * c + 2]);
+      const Vec3 t(o[3], o[7], o[11]);
+      for (size_t k = 0; k + 5 < mesh.size(); k += 6) {
+        const double taper = 1.0 + (o[15] - 1.0) * mesh[k + 1];
+        const Vec3 local(mesh[k] * o[12] * taper, mesh[k + 1] * o[13], mesh[k + 2] * o[14] * taper);
+        standing_points_.push_back(R * local + t);
+      }
+    }
+  };
+  add(sphere_vertices_, sphere_data_, sphere_count_);
+  add(ball_vertices_, ball_data_, ball_count_);
+  add(cylinder_vertices_, cylinder_data_, cylinder_count_);
+}
+
+std::array<double, 2> MannequinRenderer::standing_extent(const Mat4& view) const {
+  double lo = 1e300, hi = -1e300;
+  for (const Vec3& p : standing_points_) {
+    const Eigen::Vector4f v = view * Eigen::Vector4f(float(p.x()), float(p.y()), float(p.z()), 1.0f);
+    if (v.z() >= 0) continue;  // behind the eye
+    const double t = double(v.y()) / double(-v.z());
+    lo = std::min(lo, t), hi = std::max(hi, t);
+  }
+  if (lo > hi) return {0, 0};
+  return {lo, hi};
+}
+
+double MannequinRenderer::standing_height_px(const PixelRect& vp, const ViewCamera& cam) const {
+  if (cam.figure_height_px > 0) return cam.figure_height_px;
+  const auto e = standing_extent(camera_view(cam));
+  const double focal = 1.0 / std::tan(cam.fov_deg * kPi / 180.0 / 2);
+  return focal * (e[1] - e[0]) * vp.h / 2.0;
 }
 
 void MannequinRenderer::build_instances(const GlobalPose& pose) {
@@ -428,12 +490,20 @@ void MannequinRenderer::draw(const PixelRect& vp, const GlobalPose& pose, const 
   build_instances(pose);
   glViewport(vp.x, vp.y, vp.w, vp.h);
 
-  const float yaw = float(cam.yaw_deg * kPi / 180.0);
-  const Eigen::Vector3f eye(float(cam.distance_m) * std::sin(yaw), float(cam.height_m),
-                            float(cam.distance_m) * std::cos(yaw));
-  const Eigen::Vector3f target(0, float(cam.target_height_m), 0);
-  const Mat4 view = look_at(eye, target, Eigen::Vector3f::UnitY());
-  const Mat4 proj = perspective(float(cam.fov_deg * kPi / 180.0), float(vp.w) / float(vp.h), 0.1f, 50.0f);
+  const Mat4 view = camera_view(cam);
+  const float aspect = float(vp.w) / float(vp.h);
+  Mat4 proj;
+  if (cam.figure_height_px > 0) {
+    // The standing figure spans [lo, hi] in y_view / -z_view: a focal length
+    // t maps that to t·(hi − lo)·h/2 pixels; shifting y_ndc by −t·(lo + hi)/2
+    // centres it (an off-axis frustum, so the viewpoint stays the camera's).
+    const auto e = standing_extent(view);
+    const double t = e[1] > e[0] ? 2.0 * cam.figure_height_px / ((e[1] - e[0]) * vp.h) : 1.0;
+    proj = perspective_focal(float(t), aspect, 0.1f, 50.0f);
+    proj(1, 2) = float(t * 0.5 * (e[0] + e[1]));
+  } else {
+    proj = perspective(float(cam.fov_deg * kPi / 180.0), aspect, 0.1f, 50.0f);
+  }
   const Mat4 view_proj = proj * view;
   const Eigen::Matrix3f vr = view.block<3, 3>(0, 0);
   // Key light high in front of the figure, from the camera's left; fill low from the right.

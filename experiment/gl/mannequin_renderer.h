@@ -22,6 +22,12 @@ struct ViewCamera {
   double target_height_m = 0.88;  // height of the point looked at
   double fov_deg = 30.0;          // vertical field of view
   double yaw_deg = 30.0;          // 0 = seen from the front, positive = from the figure's left
+  // Sizing in pixels (experiment/visual_angle.h turns degrees into them):
+  // when above 0, fov_deg is ignored and the projection makes the mannequin
+  // standing in its rest pose on the floor at the origin span exactly this many
+  // pixels from its lowest to its highest drawn point, centred vertically in
+  // the viewport. Walking figures then vary by a few per cent over the cycle.
+  double figure_height_px = 0;
 };
 
 struct MannequinLook {
@@ -67,12 +73,20 @@ class MannequinRenderer {
   // Frees GL objects early (context current). Safe to call twice.
   void release();
 
+  // Height in pixels of the standing mannequin (rest pose, sole to crown as
+  // drawn) in `viewport` with `camera` (after init()).
+  double standing_height_px(const PixelRect& viewport, const ViewCamera& camera) const;
+
  private:
   struct Mesh {
     unsigned vao = 0, vbo = 0, ebo = 0, instances = 0;
     int index_count = 0;
   };
   void build_instances(const GlobalPose& pose);
+  // The drawn vertices of the standing mannequin, world frame (init()).
+  void compute_standing_points();
+  // Lowest and highest y_view / -z_view over those vertices for `view`.
+  std::array<double, 2> standing_extent(const Eigen::Matrix4f& view) const;
   void draw_mesh(const Mesh& mesh, const std::vector<float>& data, int count);
 
   unsigned body_program_ = 0, floor_program_ = 0;
@@ -81,6 +95,8 @@ class MannequinRenderer {
   std::vector<float> sphere_data_, ball_data_, cylinder_data_, floor_data_;
   int sphere_count_ = 0, ball_count_ = 0, cylinder_count_ = 0, floor_count_ = 0;
   Rgb floor_colour_{};
+  std::vector<float> sphere_vertices_, ball_vertices_, cylinder_vertices_;  // unit meshes, 6 floats each
+  std::vector<Vec3> standing_points_;
   // Uniform locations.
   int u_view_proj_ = -1, u_view_ = -1, u_key_ = -1, u_fill_ = -1, u_up_ = -1, u_wood_light_ = -1,
       u_wood_dark_ = -1, u_floor_view_proj_ = -1, u_half_ = -1;

@@ -7,7 +7,9 @@
 
 #include "experiment/gl/mannequin_renderer.h"
 #include "experiment/gl/text_renderer.h"
+#include "experiment/participant_form.h"
 #include "experiment/study_config.h"
+#include "experiment/visual_angle.h"
 #include "experiment/trial_scheduler.h"
 #include "stimuli/stimulus_set.h"
 
@@ -32,20 +34,40 @@ class ScreenPainter {
 
   // Grid of four walkers: background, selection frames, mannequins, labels.
   void draw_grid(const GridFrame& frame, int fb_w, int fb_h);
-  // A text screen: background and `text` centred; `large` for the fixation count.
+  // A text screen: background and `text` (markup, experiment/screen_text.h)
+  // centred, wrapped to 90 % of the width; `large` for the fixation count.
   void draw_text_screen(const std::string& text, bool large, int fb_w, int fb_h);
   // Clears to the background colour.
   void clear(int fb_w, int fb_h);
+  // The participant form under its heading (markup); `layout` is where its
+  // parts were drawn (the window hit-tests clicks against it).
+  void draw_form(const ParticipantForm& form, const std::string& heading, int fb_w, int fb_h, FormLayout& layout);
+
+  // Walkers sized in degrees of visual angle when `g.known`
+  // (experiment/visual_angle.h); otherwise (the default) each fills its
+  // quadrant as the camera's field of view makes it.
+  void set_screen_geometry(const ScreenGeometry& g) { geometry_ = g; }
+  const ScreenGeometry& screen_geometry() const { return geometry_; }
+  // The standing mannequin's height in pixels as draw_grid draws it.
+  double walker_height_px(int fb_w, int fb_h) const;
 
  private:
-  float text_scale(int fb_h) const;
+  // Where walker p goes: its selection frame, its viewport and its camera.
+  struct Cell {
+    PixelRect frame, viewport;
+    ViewCamera camera;
+    bool fixed_size = false;  // sized in degrees: selection must not shrink the figure
+  };
+  Cell cell(int position, int fb_w, int fb_h) const;
+  float text_px(int fb_h) const;  // font size of screen text, pixels
 
   StudyConfig config_;
   MannequinLook look_;
   ViewCamera camera_;
-  Rgb selection_{}, text_{};
+  Rgb selection_{}, text_{}, error_{};
   MannequinRenderer mannequin_;
   TextRenderer text_renderer_;
+  ScreenGeometry geometry_;
 };
 
 // Fills `frame` for a trial screen: walkers looked up in `set`, each loop

@@ -1,6 +1,7 @@
 #include "experiment/gl/window_frontend.h"
 
 #include "experiment/gl/render_context.h"
+#include "experiment/gl/display_check.h"
 
 #include <epoxy/gl.h>
 // GLFW after epoxy: epoxy provides the GL declarations.
@@ -14,12 +15,15 @@
 #include <filesystem>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <thread>
 #include <tuple>
+#include <utility>
 
 #include <unistd.h>
 
 #include "experiment/gl/screen_painter.h"
+#include "experiment/participant_form.h"
 #include "stimuli/png.h"
 
 namespace plm::experiment {
@@ -121,34 +125,17 @@ struct RefreshMeasure {
   bool vsync_effective = true;
 };
 
+// The first phase of the pre-session check (experiment/gl/display_check.h),
+// which every session's start runs: swaps of a cleared screen for `duration_s`.
 RefreshMeasure measure_refresh(RenderContext& context, ScreenPainter& painter, int fb_w, int fb_h,
-                               double nominal_hz) {
-  // ~30 intervals after a few warm-up swaps (the first ones include driver setup).
-  std::vector<double> t;
-  for (int i = 0; i < 36; ++i) {
-    painter.clear(fb_w, fb_h);
-    context.swap();
-    t.push_back(std::chrono::duration<double>(Clock::now().time_since_epoch()).count());
-  }
-  std::vector<double> d;
-  for (size_t i = 6; i < t.size(); ++i) d.push_back(t[i] - t[i - 1]);
-  std::vector<double> sorted = d;
-  std::sort(sorted.begin(), sorted.end());
+                               double nominal_hz, double duration_s, RefreshTiming& timing) {
+  timing = measure_refresh_timing([&] { painter.clear(fb_w, fb_h), context.swap(); }, duration_s, nominal_hz);
   RefreshMeasure m;
-  const double median = sorted[sorted.size() / 2];
-  // Not locked to the display's nominal rate (a vsync'd swap lands within a
-  // few % of the refresh period, never clearly faster): swaps do not wait for
-  // the refresh (vsync ignored, e.g. a virtual X server); pace at the nominal rate.
-  const double nominal_period = 1.0 / nominal_hz;
-  if (median < 1.5 * nominal_period && std::abs(median / nominal_period - 1.0) > 0.05) {
-    m.vsync_effective = false;
-    m.period_s = nominal_period;
-    return m;
-  }
-  m.period_s = median;
-  // Unstable: more than a tenth of the intervals off the median by over 10 %.
-  const auto off = std::count_if(d.begin(), d.end(), [&](double x) { return std::abs(x - median) > 0.1 * median; });
-  m.stable = off * 10 <= long(d.size());
+  // Not locked to the display's nominal rate: swaps do not wait for the
+  // refresh (vsync ignored, e.g. a virtual X server); pace at the nominal rate.
+  m.vsync_effective = timing.vsync_locked;
+  m.period_s = timing.vsync_locked ? timing.median_s : 1.0 / nominal_hz;
+  m.stable = !timing.vsync_locked || timing.stable;
   return m;
 }
 
@@ -182,6 +169,19 @@ struct Session {
   std::atomic<int> fb_w{0}, fb_h{0};
   std::optional<InputError> render_error;  // written by the render thread before render_done
   double nominal_hz = 60;
+  // The pre-session check at the start (experiment/gl/display_check.h): set
+  // on the main thread before the render thread starts.
+  DisplayFacts facts;
+  ScreenGeometry geometry;
+  std::unique_ptr<InputLatencyProbe> latency_probe;
+  std::string latency_unavailable;
+  // The participant form (WindowOptions::participant_form) and where the
+  // render thread last drew its parts; both guarded by mutex.
+  std::optional<ParticipantForm> form;
+  FormLayout form_layout;
+  // The last key press was not the form's (C that resumed from the pause):
+  // the character GLFW reports for it right after must not be typed into the form.
+  bool char_not_for_form = false;
 
   Session(const StimulusSet& s, const StudyConfig& c, TrialScheduler& t, Responder* r, const WindowOptions& w)
       : set(s), config(c), scheduler(t), responder(r), options(w) {}
@@ -228,6 +228,46 @@ using AttemptKey = std::tuple<bool, int, int>;  // practice, trial, attempt
 constexpr double kReplayPauseS = 1.0;  // how long a replayed pause lasts (as headless)
 AttemptKey key_of(const ScreenState& s) { return {s.practice, s.trial, s.attempt}; }
 
+// After the form changed: once it is complete, its answers are stored and
+// the instructions follow; a failure to store them aborts the session. Called
+// with S.mutex held.
+void after_form_input(Session& S, double t) {
+  if (!S.form || !S.form->done() || S.scheduler.screen().kind != ScreenKind::form) return;
+  Status stored = S.options.on_form_done ? S.options.on_form_done(S.form->stored_json()) : Status(Ok{});
+  if (stored) S.scheduler.form_done(t);
+  else S.scheduler.abort(t, "participant_form: " + stored.error().to_string());
+}
+
+// The form's keys (GLFW key codes; repeats too, so that a held Backspace
+// deletes on). Called with S.mutex held.
+void form_key(Session& S, int key, int mods, double t) {
+  std::optional<FormKey> k;
+  switch (key) {
+    case GLFW_KEY_TAB: k = (mods & GLFW_MOD_SHIFT) ? FormKey::previous : FormKey::next; break;
+    case GLFW_KEY_DOWN: k = FormKey::next; break;
+    case GLFW_KEY_UP: k = FormKey::previous; break;
+    case GLFW_KEY_ENTER:
+    case GLFW_KEY_KP_ENTER: k = FormKey::enter; break;
+    case GLFW_KEY_BACKSPACE: k = FormKey::backspace; break;
+    case GLFW_KEY_DELETE: k = FormKey::del; break;
+    case GLFW_KEY_LEFT: k = FormKey::left; break;
+    case GLFW_KEY_RIGHT: k = FormKey::right; break;
+    case GLFW_KEY_HOME: k = FormKey::home; break;
+    case GLFW_KEY_END: k = FormKey::end; break;
+    case GLFW_KEY_SPACE: k = FormKey::space; break;
+    default: break;
+  }
+  if (k && S.form && S.form->key(*k)) after_form_input(S, t);
+}
+
+// A typed character (GLFW's text input, after the keyboard layout).
+void handle_char(Session& S, char32_t c, double t) {
+  std::lock_guard<std::mutex> lock(S.mutex);
+  if (std::exchange(S.char_not_for_form, false)) return;
+  if (!S.started || S.scheduler.finished() || S.scheduler.screen().kind != ScreenKind::form || !S.form) return;
+  if (S.form->type(c)) after_form_input(S, t);
+}
+
 // One click at window coordinates (x, y) taken at time t: the single input
 // path for the mouse and for simulated observers.
 void handle_click(Session& S, double x, double y, double t, InputMethod method) {
@@ -240,7 +280,15 @@ void handle_click(Session& S, double x, double y, double t, InputMethod method) 
     return;
   }
   switch (S.scheduler.screen().kind) {
-    case ScreenKind::instructions: S.scheduler.proceed(t); break;
+    case ScreenKind::instructions:
+    case ScreenKind::practice_intro:
+    case ScreenKind::break_screen: S.scheduler.proceed(t); break;
+    case ScreenKind::form:
+      // The form is laid out in framebuffer pixels; clicks come in window coordinates.
+      if (S.form && w > 0 && h > 0 &&
+          S.form->click(float(x * S.fb_w / w), float(y * S.fb_h / h), S.form_layout))
+        after_form_input(S, t);
+      break;
     case ScreenKind::trial: {
       const int p = quadrant_at(x, y, w, h);
       if (p >= 0) S.scheduler.select(p, t, method);
@@ -252,21 +300,30 @@ void handle_click(Session& S, double x, double y, double t, InputMethod method) 
   }
 }
 
-void handle_key(Session& S, int key, double t) {
+// A key press (or, on the form, a key repeat).
+void handle_key(Session& S, int key, double t, int mods = 0, bool repeat = false) {
   std::lock_guard<std::mutex> lock(S.mutex);
   if (!S.started) return;
   if (S.scheduler.finished()) {
-    S.exit_requested = true;
+    if (!repeat) S.exit_requested = true;
     return;
   }
   const ScreenKind kind = S.scheduler.screen().kind;
+  S.char_not_for_form = kind != ScreenKind::form;
+  if (kind == ScreenKind::form) {
+    // Esc pauses as on every screen (C continues, Q quits); other keys fill the form.
+    if (key == GLFW_KEY_ESCAPE) return repeat ? void() : S.scheduler.pause(t);
+    return form_key(S, key, mods, t);
+  }
+  if (repeat) return;
   if (kind == ScreenKind::paused) {
     if (key == GLFW_KEY_C) S.scheduler.resume(t);
     if (key == GLFW_KEY_Q) S.scheduler.abort(t, "quit");
     return;
   }
   if (key == GLFW_KEY_ESCAPE) return S.scheduler.pause(t);
-  if (kind == ScreenKind::instructions) return S.scheduler.proceed(t);
+  if (kind == ScreenKind::instructions || kind == ScreenKind::practice_intro || kind == ScreenKind::break_screen)
+    return S.scheduler.proceed(t);
   if (kind != ScreenKind::trial) return;
   int position = -1;
   if (key >= GLFW_KEY_1 && key <= GLFW_KEY_4) position = key - GLFW_KEY_1;
@@ -287,10 +344,15 @@ void on_mouse_button(GLFWwindow* w, int button, int action, int) {
   handle_click(S, x, y, t, InputMethod::mouse);
 }
 
-void on_key(GLFWwindow* w, int key, int, int action, int) {
+void on_key(GLFWwindow* w, int key, int, int action, int mods) {
   Session& S = *session_of(w);
   const double t = S.now();
-  if (action == GLFW_PRESS) handle_key(S, key, t);
+  if (action == GLFW_PRESS || action == GLFW_REPEAT) handle_key(S, key, t, mods, action == GLFW_REPEAT);
+}
+
+void on_char(GLFWwindow* w, unsigned codepoint) {
+  Session& S = *session_of(w);
+  handle_char(S, char32_t(codepoint), S.now());
 }
 
 void on_close(GLFWwindow* w) {
@@ -313,6 +375,41 @@ void on_framebuffer_size(GLFWwindow* w, int width, int height) {
   S.fb_w = width, S.fb_h = height;
 }
 
+// The main thread's part of the pre-session check at a session's start:
+// what GLFW says of the monitor, the physical screen, and the input
+// self-test, which runs while the render thread measures.
+void prepare_check(Session& S) {
+  S.facts = collect_display_facts(S.window, S.options.monitor, S.options.fullscreen, S.nominal_hz);
+  S.geometry = resolve_screen_geometry(S.config.viewing, S.facts.monitor, S.facts.fb_px_per_screen_px);
+  if (auto w = layout_warning(S.config.viewing, S.geometry, S.facts.fb_w, S.facts.fb_h); !w.empty())
+    std::fprintf(stderr, "%s\n", w.c_str());
+  S.latency_probe = InputLatencyProbe::start(S.window, S.config.check.latency_samples, &S.latency_unavailable);
+}
+
+// The rest of the pre-session check at a session's start (the refresh rate is
+// measured already): the grid drawn off screen, the input self-test the main
+// thread runs meanwhile, the stimulus size; into `info` for the database.
+void measure_at_start(Session& S, RenderContext& context, ScreenPainter& painter, const RefreshTiming& refresh,
+                      const RefreshMeasure& rm, DisplayInfo& info) {
+  DisplayCheckInput in;
+  in.facts = S.facts;
+  in.facts.fb_w = S.fb_w, in.facts.fb_h = S.fb_h;
+  in.gl_vendor = info.gl_vendor, in.gl_renderer = info.gl_renderer;
+  in.gl_version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
+  in.refresh = refresh;
+  in.grid = measure_grid_timing([&] { context.swap(); }, painter, S.set, S.fb_w, S.fb_h, rm.period_s,
+                                !rm.vsync_effective, S.config.check.session_duration_s, true);
+  if (S.latency_probe) in.latency = S.latency_probe->wait(5.0);
+  else in.latency.reason = S.latency_unavailable;
+  in.geometry = S.geometry;
+  in.viewing = S.config.viewing;
+  in.pixel_walker_height_px = painter.walker_height_px(S.fb_w, S.fb_h);
+  info.check = display_check_rows(in, S.config.check);
+  info.stimulus_size_json =
+      stimulus_size_json(S.config.viewing, S.facts.monitor, S.geometry, S.fb_w, S.fb_h, in.pixel_walker_height_px)
+          .dump();
+}
+
 // The render thread: owns the GL context, draws each frame for its predicted
 // display time, swaps, and reports the swap to the scheduler at once.
 void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on_display_ready) {
@@ -328,7 +425,10 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
       info.gl_vendor = reinterpret_cast<const char*>(glGetString(GL_VENDOR));
       info.gl_renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
       info.width = S.fb_w, info.height = S.fb_h;
-      const RefreshMeasure rm = measure_refresh(*context, painter, S.fb_w, S.fb_h, S.nominal_hz);
+      painter.set_screen_geometry(S.geometry);
+      RefreshTiming refresh;
+      const RefreshMeasure rm = measure_refresh(*context, painter, S.fb_w, S.fb_h, S.nominal_hz,
+                                                S.config.check.session_duration_s, refresh);
       info.refresh_hz = 1.0 / rm.period_s;
       info.vsync_effective = rm.vsync_effective;
       info.render_context = context->kind();
@@ -338,14 +438,16 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
       else if (!rm.stable)
         std::fprintf(stderr, "warning: the display refresh interval is unstable (median %.2f ms)\n",
                      rm.period_s * 1000);
+      measure_at_start(S, *context, painter, refresh, rm, info);
       if (on_display_ready) on_display_ready(info);
       const double period = rm.period_s;
       FramePacer pacer(period);
       ScreenshotWriter shots;
-      bool shot_instr = false, shot_fix = false, shot_trial = false;
+      std::set<ScreenKind> shot;  // screen kinds saved as screenshots
+      bool shot_form_errors = false;
       {
         std::lock_guard<std::mutex> lock(S.mutex);
-        S.scheduler.start(S.now());
+        S.scheduler.start(S.now(), S.form.has_value());
         S.started = true;
       }
       glfwPostEmptyEvent();
@@ -358,6 +460,7 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
       double finished_at = -1;
       GridFrame grid;
       ScreenState s;
+      std::optional<ParticipantForm> form;  // the form as this frame draws it
       while (!S.exit_requested) {
         bool finished = false;
         {
@@ -365,13 +468,14 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
           S.scheduler.update(S.now());
           finished = S.scheduler.finished();
           s = S.scheduler.screen();
+          if (s.kind == ScreenKind::form && S.form) form = *S.form;
           if (finished && S.scheduler.final_status() != schema::SessionStatus::completed) break;
         }
         if (finished) {
           // The end screen stays until a key or click, or a few seconds.
           const double now = S.now();
           if (finished_at < 0) finished_at = now;
-          if (now - finished_at > (S.responder ? 1.0 : 10.0)) break;
+          if (now - finished_at > (S.responder ? 1.0 : S.config.end_screen_s)) break;
           s.kind = ScreenKind::end;
           s.text = S.config.texts.end;
         }
@@ -388,17 +492,24 @@ void render_thread(Session& S, const std::function<void(const DisplayInfo&)>& on
           }
           grid.banner = s.practice ? "Practice" : "";
           painter.draw_grid(grid, w, h);
+        } else if (s.kind == ScreenKind::form && form) {
+          FormLayout layout;
+          painter.draw_form(*form, s.text, w, h, layout);
+          {
+            std::lock_guard<std::mutex> lock(S.mutex);
+            S.form_layout = layout;
+          }
+          // The form as it first shows a problem, for the record (and the docs).
+          if (!S.options.screenshot_dir.empty() && form->errors_visible() && !shot_form_errors) {
+            shot_form_errors = true;
+            shots.capture(S.options.screenshot_dir, "form-errors.png", w, h);
+          }
         } else {
           painter.draw_text_screen(s.text, s.kind == ScreenKind::fixation, w, h);
         }
-        if (!S.options.screenshot_dir.empty()) {
-          bool* done = s.kind == ScreenKind::trial ? &shot_trial
-                       : s.kind == ScreenKind::fixation ? &shot_fix
-                       : s.kind == ScreenKind::instructions ? &shot_instr : nullptr;
-          if (done && !*done) {
-            *done = true;
-            shots.capture(S.options.screenshot_dir, std::string(to_string(s.kind)) + ".png", w, h);
-          }
+        if (!S.options.screenshot_dir.empty() && s.kind != ScreenKind::paused && !shot.count(s.kind)) {
+          shot.insert(s.kind);
+          shots.capture(S.options.screenshot_dir, std::string(to_string(s.kind)) + ".png", w, h);
         }
         // On a shared X connection the driver may have read an input event
         // into Xlib's queue while drawing (see below): wake the input thread
@@ -472,6 +583,9 @@ Result<int> run_windowed_session(const WindowOptions& options, const StimulusSet
   GlfwLibrary glfw;
   if (!glfw.ok) return display_error("cannot initialise GLFW (is a display available?)");
   Session S(set, config, scheduler, responder, options);
+  // The form is a person's: a responder (simulated, replay) brings its answers along.
+  if (options.participant_form && !responder && !config.demographics.empty())
+    S.form.emplace(config.demographics, config.texts.form_submit);
   XConnectionWatch watch(S);
   auto win = open_window(options, "plm-experiment", &S.nominal_hz);
   if (!win) return win.error();
@@ -479,6 +593,7 @@ Result<int> run_windowed_session(const WindowOptions& options, const StimulusSet
   glfwSetWindowUserPointer(S.window, &S);
   glfwSetMouseButtonCallback(S.window, on_mouse_button);
   glfwSetKeyCallback(S.window, on_key);
+  glfwSetCharCallback(S.window, on_char);
   glfwSetWindowCloseCallback(S.window, on_close);
   glfwSetWindowFocusCallback(S.window, on_focus);
   glfwSetFramebufferSizeCallback(S.window, on_framebuffer_size);
@@ -487,6 +602,7 @@ Result<int> run_windowed_session(const WindowOptions& options, const StimulusSet
   S.fb_w = fw, S.fb_h = fh;
   S.origin = options.clock_origin ? *options.clock_origin : Clock::now();
 
+  prepare_check(S);
   std::thread renderer(render_thread, std::ref(S), std::cref(on_display_ready));
   std::vector<SyntheticInput> pending;
   std::optional<AttemptKey> answered_key;
@@ -506,9 +622,10 @@ Result<int> run_windowed_session(const WindowOptions& options, const StimulusSet
       if (s.kind == ScreenKind::trial && s.onset_s && answered_key != key_of(s)) {
         answered_key = key_of(s);
         plan_response(responder->respond(s, config.time_limit_s), s, kReplayPauseS, pending);
-      } else if ((s.kind == ScreenKind::instructions || s.kind == ScreenKind::end) &&
+      } else if ((s.kind == ScreenKind::instructions || s.kind == ScreenKind::practice_intro ||
+                  s.kind == ScreenKind::break_screen || s.kind == ScreenKind::end) &&
                  (planned_kind != s.kind || planned_entered != s.entered_s)) {
-        // Reading the instructions / end text takes the observer half a second.
+        // Reading the instructions / practice / break / end text takes the observer half a second.
         planned_kind = s.kind, planned_entered = s.entered_s;
         const double from = s.kind == ScreenKind::end ? S.now() : s.entered_s;
         pending.push_back({SyntheticInput::click, from + 0.5, -1, key_of(s), s.kind});
@@ -563,6 +680,7 @@ Result<int> run_windowed_session(const WindowOptions& options, const StimulusSet
     }
   }
   renderer.join();
+  S.latency_probe.reset();  // restores the cursor callback (main thread)
   glfwDestroyWindow(S.window);
   if (S.render_error) return *S.render_error;
   return 0;
@@ -587,6 +705,16 @@ Status open_simple(const WindowOptions& options, const char* title, SimpleWindow
   glfwMakeContextCurrent(sw.window);
   glfwGetFramebufferSize(sw.window, &sw.fb_w, &sw.fb_h);
   return Ok{};
+}
+
+// The physical screen of a simple window (sizes in degrees when it is known).
+ScreenGeometry screen_geometry_of(const SimpleWindow& sw, const WindowOptions& options, const StudyConfig& config,
+                                  bool warn) {
+  const DisplayFacts f = collect_display_facts(sw.window, options.monitor, options.fullscreen, sw.nominal_hz);
+  const ScreenGeometry g = resolve_screen_geometry(config.viewing, f.monitor, f.fb_px_per_screen_px);
+  if (auto w = layout_warning(config.viewing, g, f.fb_w, f.fb_h); !w.empty() && warn)
+    std::fprintf(stderr, "%s\n", w.c_str());
+  return g;
 }
 
 void on_preview_key(GLFWwindow* w, int key, int, int action, int) {
@@ -625,6 +753,7 @@ Status run_preview(const WindowOptions& options, const StimulusSet& set, const S
     if (auto s = painter.init(config); !s) {
       result = s;
     } else {
+      painter.set_screen_geometry(screen_geometry_of(sw, options, config, true));
       const int pages = int((walkers.size() + 3) / 4);
       ScreenshotWriter shots;
       const auto start = Clock::now();
@@ -682,6 +811,7 @@ Status run_frame_benchmark(const WindowOptions& options, const StimulusSet& set,
     if (auto s = painter.init(config); !s) {
       result = s;
     } else {
+      painter.set_screen_geometry(screen_geometry_of(sw, options, config, false));
       GridFrame grid;
       for (size_t p = 0; p < 4; ++p) {
         grid.walkers[p] = &set.walkers[p % set.walkers.size()];
@@ -719,6 +849,30 @@ Status run_frame_benchmark(const WindowOptions& options, const StimulusSet& set,
   }
   glfwMakeContextCurrent(nullptr);
   return result;
+}
+
+Result<std::vector<CheckRow>> run_display_check(const WindowOptions& options, const StimulusSet& set,
+                                                const StudyConfig& config) {
+  if (set.walkers.empty()) return InputError{set.name, "", "the set has no walkers"};
+  GlfwLibrary glfw;
+  if (!glfw.ok) return display_error("cannot initialise GLFW (is a display available?)");
+  SimpleWindow sw;
+  if (auto s = open_simple(options, "plm-experiment check", sw); !s) return s.error();
+  std::vector<CheckRow> rows;
+  Status result = Ok{};
+  {
+    ScreenPainter painter;
+    if (auto s = painter.init(config); !s) {
+      result = s;
+    } else {
+      painter.set_screen_geometry(screen_geometry_of(sw, options, config, false));
+      const DisplayFacts facts = collect_display_facts(sw.window, options.monitor, options.fullscreen, sw.nominal_hz);
+      rows = measure_display_check(sw.window, painter, set, config, facts);
+    }
+  }
+  glfwMakeContextCurrent(nullptr);
+  if (!result) return result.error();
+  return rows;
 }
 
 }  // namespace plm::experiment

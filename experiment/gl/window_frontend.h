@@ -21,8 +21,10 @@ struct WindowOptions {
   bool fullscreen = false;
   int monitor = 0;  // fullscreen on this monitor (0 = primary)
   int width = 1280, height = 720;  // windowed size, screen coordinates
-  // When set, the first frame of the instruction, fixation and trial screens
-  // is saved there as instructions.png, fixation.png and trial.png.
+  // When set, the first frame of each kind of screen is saved there as
+  // KIND.png (to_string(ScreenKind): form, instructions, practice_intro,
+  // fixation, trial, break, end); the participant form also as
+  // form-errors.png when it first shows validation errors.
   std::string screenshot_dir;
   // Session clock origin (times given to the scheduler are seconds since it,
   // std::chrono::steady_clock); default: when run_windowed_session starts.
@@ -34,6 +36,12 @@ struct WindowOptions {
   // after the scheduler was aborted ("display_lost"), to record the end; the
   // process then exits with the code it returns (Xlib cannot go on). Unset: exit 1.
   std::function<int()> on_display_lost;
+  // The participant form (experiment/participant_form.h) before the
+  // instructions, with the configuration's demographics fields, when a
+  // person answers. on_form_done gets the completed answers
+  // (session.demographics JSON) to store; an error there aborts the session.
+  bool participant_form = false;
+  std::function<Status(const std::string& demographics_json)> on_form_done;
 };
 
 struct DisplayInfo {
@@ -42,6 +50,10 @@ struct DisplayInfo {
   double refresh_hz = 0;      // measured: median of ~30 swap intervals
   bool vsync_effective = true;  // false: swaps did not wait for a refresh (frames are paced in software)
   std::string render_context;   // "own X connection" or "GLFW context" (render_context.h)
+  // Measured at the start (experiment/gl/display_check.h): session.stimulus_size
+  // (experiment/visual_angle.h) and the display rows of the pre-session check.
+  std::string stimulus_size_json;
+  std::vector<CheckRow> check;
 };
 
 // Runs a whole session in a real window (GLFW, OpenGL 3.3 core, vsync on),
@@ -70,10 +82,17 @@ Status run_preview(const WindowOptions&, const StimulusSet&, const StudyConfig&,
 // vsync off and prints frame-time percentiles (p50, p90, p99, max, ms) to stdout.
 Status run_frame_benchmark(const WindowOptions&, const StimulusSet&, const StudyConfig&, int frames);
 
+// plm-experiment --check: opens the window as a session does (the grid sized
+// as a session sizes it) and measures the display rows of the pre-session
+// check (experiment/gl/display_check.h) with the configuration's thresholds.
+// An error when no window can be opened.
+Result<std::vector<CheckRow>> run_display_check(const WindowOptions&, const StimulusSet&, const StudyConfig&);
+
 }  // namespace plm::experiment
 
 namespace plm {
 using experiment::DisplayInfo;
+using experiment::run_display_check;
 using experiment::run_frame_benchmark;
 using experiment::run_preview;
 using experiment::run_windowed_session;

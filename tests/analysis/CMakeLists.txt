@@ -3,7 +3,7 @@
 set(PLM_ANALYSIS_TEST_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/maths_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/triangle_null_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sim_study.cpp)
-foreach(f study_test.cpp cli_test.cpp figures_test.cpp)
+foreach(f study_test.cpp cli_test.cpp figures_test.cpp balance_test.cpp)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${f})
     list(APPEND PLM_ANALYSIS_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${f})
   endif()

@@ -16,7 +16,7 @@ cmake --install "$build_dir" --prefix "$prefix" >/dev/null
 expected="metric/clip_alignment.h metric/components.h metric/features.h metric/metric.h metric/shaping.h
 plm/version.h stimuli/clip.h stimuli/forward_kinematics.h stimuli/mannequin.h stimuli/quaternion.h
 stimuli/random.h stimuli/result.h stimuli/skeleton.h stimuli/stimulus_set.h"
-for extra in metric/frame_index.h metric/motion_map_arrays.h; do
+for extra in metric/frame_features.h metric/frame_metric.h metric/frame_index.h metric/motion_map_arrays.h; do
   [ -f "$source_dir/${extra%.h}.cpp" ] && expected="$expected $extra"
 done
 got=$(cd "$prefix/include" && find . -type f | sed 's|^\./||' | sort | tr '\n' ' ')
@@ -43,8 +43,9 @@ cmake -S "$source_dir/examples/metric_distance" -B "$scratch/build" -DCMAKE_PREF
 cmake --build "$scratch/build" >/dev/null
 check_no_offline "$scratch/build/metric_distance"
 # A negative control for the symbol check: the offline library has them.
-nm -C --defined-only "$build_dir/stimuli/libplm_stimuli.a" 2>/dev/null | grep -qE "$offline" \
-  || { echo "the offline-symbol pattern matches nothing in libplm_stimuli.a"; exit 1; }
+# (Counted, not grep -q: with pipefail, nm's SIGPIPE would fail the pipeline.)
+matches=$(nm -C --defined-only "$build_dir/stimuli/libplm_stimuli.a" 2>/dev/null | grep -cE "$offline" || true)
+[ "$matches" -gt 0 ] || { echo "the offline-symbol pattern matches nothing in libplm_stimuli.a"; exit 1; }
 
 "$prefix/bin/plm-stimuli" builtin default21 --out "$scratch/default21.json" >/dev/null
 out=$("$scratch/build/metric_distance" "$source_dir/tests/e2e/data/truth-angles-manhattan-metric.json" "$scratch/default21.json" M1 F1)

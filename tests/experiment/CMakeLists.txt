@@ -15,6 +15,10 @@ endif()
 if(TARGET plm-experiment)
   add_dependencies(experiment_test plm-experiment)
 endif()
+# The counterbalancing and per-session CSV tests read sessions back with plm-analyze.
+if(TARGET plm-analyze)
+  add_dependencies(experiment_test plm-analyze)
+endif()
 
 if(PLM_EXPERIMENT_GL_TESTS AND TARGET plm_experiment_gl)
   add_executable(experiment_gl_test ${PLM_EXPERIMENT_GL_TESTS})

@@ -742,7 +742,10 @@ TEST(PlmExperimentSessions, FullDiskStateMessageAndHintAgree) {
   ASSERT_EQ(run(t, {"--participant", "F", "--db", t.file("ref.sqlite"), "--headless", "--simulate", obs, "--seed", "3"}).code, 0);
   const auto full_size = static_cast<long long>(fs::file_size(t.file("ref.sqlite")));
   proc::Options limit;
-  limit.file_size_limit = full_size - 5 * 4096;  // room for the start, not for the whole session
+  // Room for the start, not for the whole session. 8 pages: with 5, a study
+  // configuration of a few KB (demographic fields, texts) left the WAL room
+  // for all 63 attempts and only the final status write failed.
+  limit.file_size_limit = full_size - 8 * 4096;
   const std::string db = t.file("f.sqlite");
   Exec r = run_with(t, {"--participant", "F", "--db", db, "--headless", "--simulate", obs, "--seed", "3"}, limit);
   EXPECT_EQ(r.code, 1) << r.out << r.err;

@@ -3,9 +3,12 @@
 #include <benchmark/benchmark.h>
 
 #include <spawn.h>
+#include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>  // environ
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -100,10 +103,16 @@ BENCHMARK(BM_BalancedPlan189)->Unit(benchmark::kMillisecond);
 // each into its own database, one after another as a lab's pilot script runs
 // them. The argument is what --stimuli names: the built-in set, or the same
 // set written as a version-2 (packed frames) or version-1 (number arrays) file.
-// Goals: the file <= 2 s, the built-in set <= 1 s for all 29.
+// Goals: the file <= 2 s, the built-in set <= 1 s for all 29. The databases
+// go to /dev/shm when it exists (or $PLM_BENCH_DIR): with one fsync per
+// attempt, a disk would measure itself. children_cpu_s is the 29 processes'
+// CPU time, which a loaded machine does not inflate as it does the wall time.
 void BM_29Processes(benchmark::State& state, std::string stimuli) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("plm-bench-proc-" + plm::schema::new_uuid());
+  fs::path base = fs::temp_directory_path();
+  if (const char* d = std::getenv("PLM_BENCH_DIR")) base = d;
+  else if (fs::is_directory("/dev/shm")) base = "/dev/shm";
+  const fs::path dir = base / ("plm-bench-proc-" + plm::schema::new_uuid());
   fs::create_directories(dir);
   std::string set_arg = "default21";
   if (stimuli != "builtin") {
@@ -114,6 +123,12 @@ void BM_29Processes(benchmark::State& state, std::string stimuli) {
   const std::string tool = PLM_BINARY_DIR "/experiment/plm-experiment";
   const std::string observer = PLM_SOURCE_DIR "/experiment/observers/default21-style-observer.json";
   int run = 0;
+  auto children_cpu = [] {
+    rusage u{};
+    getrusage(RUSAGE_CHILDREN, &u);
+    return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  };
+  const double cpu0 = children_cpu();
   for (auto _ : state) {
     for (int k = 0; k < 29; ++k) {
       const std::string db = (dir / ("s" + std::to_string(run++) + ".sqlite")).string();
@@ -123,12 +138,19 @@ void BM_29Processes(benchmark::State& state, std::string stimuli) {
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
       pid_t pid;
-      if (posix_spawn(&pid, tool.c_str(), nullptr, nullptr, argv.data(), environ) != 0) std::abort();
+      // The sessions' progress lines go to /dev/null, not into the table.
+      posix_spawn_file_actions_t quiet;
+      posix_spawn_file_actions_init(&quiet);
+      posix_spawn_file_actions_addopen(&quiet, 1, "/dev/null", O_WRONLY, 0);
+      const int rc = posix_spawn(&pid, tool.c_str(), &quiet, nullptr, argv.data(), environ);
+      posix_spawn_file_actions_destroy(&quiet);
+      if (rc != 0) std::abort();
       int status = 0;
       waitpid(pid, &status, 0);
       if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) std::abort();
     }
   }
+  state.counters["children_cpu_s"] = (children_cpu() - cpu0) / static_cast<double>(state.iterations());
   fs::remove_all(dir);
 }
 BENCHMARK_CAPTURE(BM_29Processes, builtin, std::string("builtin"))->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();

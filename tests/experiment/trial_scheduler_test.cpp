@@ -263,3 +263,90 @@ TEST(TrialScheduler, PlanExhaustedEndsAborted) {
   EXPECT_EQ(s.final_status(), plm::schema::SessionStatus::aborted);
   EXPECT_EQ(log.attempts.size(), 3u);
 }
+
+// Issue 13: the participant form comes first when asked for, a pause there
+// returns to it, and completing it logs an event and shows the instructions.
+TEST(TrialScheduler, ParticipantFormComesFirstAndPauseReturnsToIt) {
+  Fixture f(small(2));
+  double t = 0;
+  f.s->start(t, /*participant_form=*/true);
+  EXPECT_EQ(f.s->screen().kind, ScreenKind::form);
+  EXPECT_EQ(f.s->screen().text, f.config.texts.form);
+  f.s->proceed(0.5);  // a key that is not the form's does not skip it
+  f.s->select(0, 0.6, InputMethod::mouse);
+  EXPECT_EQ(f.s->screen().kind, ScreenKind::form);
+  f.s->pause(1);
+  EXPECT_EQ(f.s->screen().kind, ScreenKind::paused);
+  f.s->resume(2);
+  EXPECT_EQ(f.s->screen().kind, ScreenKind::form);
+  f.s->form_done(3);
+  EXPECT_EQ(f.s->screen().kind, ScreenKind::instructions);
+  EXPECT_EQ(f.log.events.back().kind, "participant_form");
+  f.s->form_done(4);  // only once
+  EXPECT_EQ(f.s->screen().kind, ScreenKind::instructions);
+  // Abort from the form ends the session aborted, with no attempt.
+  Fixture g(small(2));
+  g.s->start(0, true);
+  g.s->abort(1, "quit");
+  EXPECT_EQ(g.s->final_status(), plm::schema::SessionStatus::aborted);
+  EXPECT_TRUE(g.log.attempts.empty());
+}
+
+// A practice explanation between the instructions and the first practice
+// trial when texts.practice is set; none without practice trials.
+TEST(TrialScheduler, PracticeExplanationBeforeThePracticeTrials) {
+  StudyConfig c = small(1, 2);
+  c.texts.practice = "# Practice\n{remaining} trials";
+  Fixture f(c);
+  double t = 0;
+  f.s->start(t);
+  f.s->proceed(t);
+  ASSERT_EQ(f.s->screen().kind, ScreenKind::practice_intro);
+  EXPECT_EQ(f.s->screen().text, "# Practice\n2 trials");
+  f.s->proceed(t);
+  EXPECT_EQ(f.s->screen().kind, ScreenKind::fixation);
+  Fixture g([] {
+    StudyConfig n = small(1);
+    n.texts.practice = "unused";
+    return n;
+  }());
+  g.s->start(0);
+  g.s->proceed(0);
+  EXPECT_EQ(g.s->screen().kind, ScreenKind::fixation);
+}
+
+// Break screens after every N answered real trials (not after timeouts,
+// practice trials or the last trial); a key or click ends them.
+TEST(TrialScheduler, BreakScreenEveryNAnsweredTrials) {
+  StudyConfig c = small(5, 1);
+  c.break_every_trials = 2;
+  c.texts.break_text = "{done} of {total}, {remaining} to go";
+  Fixture f(c);
+  double t = 0;
+  f.s->start(t);
+  std::vector<std::string> breaks;
+  auto answer = [&] {
+    f.show_trial(t);
+    f.s->select(0, t + 0.2, InputMethod::mouse);
+    f.s->select(1, t + 0.4, InputMethod::mouse);
+    t += 0.5;
+    if (f.s->screen().kind == ScreenKind::break_screen) {
+      breaks.push_back(f.s->screen().text);
+      f.s->pause(t);  // a pause on the break returns to it
+      f.s->resume(t + 1);
+      EXPECT_EQ(f.s->screen().kind, ScreenKind::break_screen);
+      f.s->proceed(t + 2);
+      t += 2;
+    }
+  };
+  answer();  // practice: no break
+  answer();
+  // A timeout of the second real trial: no break either.
+  f.show_trial(t);
+  t += c.time_limit_s;
+  f.s->update(t);
+  EXPECT_EQ(f.s->screen().kind, ScreenKind::fixation);
+  for (int i = 0; i < 4; ++i) answer();
+  EXPECT_EQ(f.s->final_status(), plm::schema::SessionStatus::completed);
+  EXPECT_EQ(breaks, (std::vector<std::string>{"2 of 5, 3 to go", "4 of 5, 1 to go"}));
+}

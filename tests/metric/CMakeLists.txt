@@ -9,5 +9,8 @@ if(PLM_BUILD_BENCHMARKS)
   if(benchmark_FOUND)
     add_executable(metric_bench metric_bench.cpp)
     target_link_libraries(metric_bench PRIVATE plm_metric benchmark::benchmark)
+    # The runtime metric: pair distances, motion maps, FrameIndex queries.
+    add_executable(runtime_bench runtime_bench.cpp)
+    target_link_libraries(runtime_bench PRIVATE plm_metric benchmark::benchmark)
   endif()
 endif()

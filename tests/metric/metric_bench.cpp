@@ -18,7 +18,7 @@
 
 #include "metric/features.h"
 #include "metric/fit_table.h"
-#include "metric/parallel.h"
+#include "stimuli/parallel.h"
 #include "stimuli/procedural_walker.h"
 #include "synthetic_walkers.h"
 

@@ -495,8 +495,89 @@ TEST(SessionDbMigration, Version1FileOpensWithRespondersDerived) {
     ASSERT_TRUE(db->append_attempt(next).ok());
   }
   auto db = SessionDb::open_read_only(f);
-  EXPECT_EQ(db->schema_version(), 2);
+  EXPECT_EQ(db->schema_version(), latest_schema_version());
   EXPECT_EQ(db->attempts()->back().responder, "simulated");
+}
+
+// Schema version 3 (003_counterbalancing.sql): the session records the
+// participant's place in a counterbalanced study; with the demographics, it
+// is written, read back, set later (the window form) and kept by a merge.
+TEST(SessionDbMigration, CounterbalancingAndDemographicsRoundTripAndMerge) {
+  TempDir t;
+  SessionInfo info = make_info("P07");
+  info.participant_index = 6;
+  info.counterbalancing = "latin_square";
+  info.study_seed = 2024;
+  info.plan_seed = 9007199254740993LL;  // beyond a double's integers: stored as an integer
+  info.position_rotation = 2;
+  {
+    auto db = SessionDb::create(t.file("s.sqlite"), info, make_plan(2));
+    ASSERT_TRUE(db.ok()) << db.error().to_string();
+    EXPECT_GE(db->schema_version(), 3);
+    ASSERT_TRUE(db->set_demographics(R"({"age":31,"handedness":"left"})").ok());
+  }
+  auto db = SessionDb::open_read_only(t.file("s.sqlite"));
+  ASSERT_TRUE(db.ok()) << db.error().to_string();
+  const SessionInfo s = *db->session();
+  EXPECT_EQ(s.participant_index, 6);
+  EXPECT_EQ(s.counterbalancing, "latin_square");
+  EXPECT_EQ(s.study_seed, 2024);
+  EXPECT_EQ(s.plan_seed, 9007199254740993LL);
+  EXPECT_EQ(s.position_rotation, 2);
+  EXPECT_EQ(s.demographics_json, R"({"age":31,"handedness":"left"})");
+  auto merged = SessionDb::create_empty(t.file("merged.sqlite"));
+  ASSERT_TRUE(merged.ok());
+  ASSERT_TRUE(db->copy_into(*merged).ok());
+  const SessionInfo m = *merged->session(info.uuid);
+  EXPECT_EQ(m.participant_index, 6);
+  EXPECT_EQ(m.plan_seed, 9007199254740993LL);
+  EXPECT_EQ(m.position_rotation, 2);
+  EXPECT_EQ(m.demographics_json, s.demographics_json);
+  // A session that was not counterbalanced has none of it.
+  SessionInfo plain = make_info("P08");
+  ASSERT_TRUE(SessionDb::create(t.file("p.sqlite"), plain, make_plan(1)).ok());
+  const SessionInfo q = *SessionDb::open_read_only(t.file("p.sqlite"))->session();
+  EXPECT_FALSE(q.participant_index.has_value());
+  EXPECT_EQ(q.counterbalancing, "");
+  EXPECT_FALSE(q.study_seed.has_value());
+  EXPECT_FALSE(q.position_rotation.has_value());
+  // The columns refuse what no session can hold.
+  SessionInfo bad = make_info("P09");
+  bad.position_rotation = 4;
+  auto refused = SessionDb::create(t.file("bad.sqlite"), bad, make_plan(1));
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("CHECK"), std::string::npos) << refused.error().to_string();
+  EXPECT_FALSE(fs::exists(t.file("bad.sqlite")));
+}
+
+// A file of schema version 2 (before counterbalancing) opens read-only
+// unchanged, its session without a place; appending migrates it on disk.
+TEST(SessionDbMigration, Version2FileOpensWithoutCounterbalancing) {
+  TempDir t;
+  const std::string f = t.file("v2.sqlite");
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(f.c_str(), &db), SQLITE_OK);
+    ASSERT_TRUE(exec_ok(db, read_text(PLM_SOURCE_DIR "/schema/migrations/001_initial.sql")));
+    ASSERT_TRUE(exec_ok(db, read_text(PLM_SOURCE_DIR "/schema/migrations/002_attempt_responder.sql")));
+    ASSERT_TRUE(exec_ok(db, "INSERT INTO session (uuid, participant, demographics, started_at, status, seed, design,"
+                            " config, mode, software_version, stimulus_set_name, stimulus_set_hash, walkers) VALUES"
+                            " ('u2', 'P', '{\"age\":40}', 'now', 'completed', 1, 'random', '{}', 'headless', 'old',"
+                            " 'default21', 'h', '[]'); PRAGMA user_version=2;"));
+    sqlite3_close(db);
+  }
+  const std::string before = read_text(f);
+  {
+    auto db = SessionDb::open_read_only(f);
+    ASSERT_TRUE(db.ok()) << db.error().to_string();
+    const SessionInfo s = *db->session();
+    EXPECT_FALSE(s.participant_index.has_value());
+    EXPECT_EQ(s.counterbalancing, "");
+    EXPECT_EQ(s.demographics_json, R"({"age":40})");
+  }
+  EXPECT_EQ(read_text(f), before);
+  ASSERT_TRUE(SessionDb::open_for_append(f).ok());
+  EXPECT_EQ(SessionDb::open_read_only(f)->schema_version(), latest_schema_version());
 }
 
 // Every committed write is checkpointed: the file alone, copied while the

@@ -1,0 +1,282 @@
+#include "metric/frame_metric.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <type_traits>
+
+#include "metric/components.h"
+#include "metric/parallel.h"
+
+namespace plm {
+namespace {
+
+// The kernels work on chunks of kLanes joints held in fixed-size Eigen arrays:
+// Eigen evaluates them with SSE2 packets, sqrt (rsqrt and a Newton step) and
+// pow included, which plain loops do not get without -fno-math-errno. Eigen
+// 3.4 does not vectorise select(), so the kernels are branch-free arithmetic.
+// Every component gives x² per joint, which the shaping turns into F(x/s).
+constexpr int kLanes = FrameFeatures::kLanes;
+using Chunk = Eigen::Array<float, kLanes, 1>;
+using ChunkMap = Eigen::Map<const Chunk>;
+
+inline Chunk load(const float* p) { return ChunkMap(p); }
+
+// |a_k − b_k|² of one chunk of joints; rows of 3·stride floats (x, y, z).
+inline Chunk offset_squared(const float* a, const float* b, int stride) {
+  const Chunk dx = load(a) - load(b);
+  const Chunk dy = load(a + stride) - load(b + stride);
+  const Chunk dz = load(a + 2 * stride) - load(b + 2 * stride);
+  return dx.square() + dy.square() + dz.square();
+}
+
+// atan(√u)/√u for u in [0, 1]: a degree-7 polynomial in u fitted for
+// relative error (1.0e-7 in exact arithmetic, 1.9e-7 evaluated in float),
+// evaluated by Estrin's scheme (a short dependency chain: the kernel is
+// bound by latency more than by arithmetic).
+inline Chunk atan_ratio(const Chunk& u) {
+  const Chunk u2 = u.square(), u4 = u2.square();
+  const Chunk p01 = 9.9999990099e-01f + u * -3.3331990740e-01f;
+  const Chunk p23 = 1.9969723797e-01f + u * -1.4019480301e-01f;
+  const Chunk p45 = 9.9142910744e-02f + u * -5.9486367223e-02f;
+  const Chunk p67 = 2.4252384146e-02f + u * -4.6932705784e-03f;
+  return (p01 + u2 * p23) + u4 * (p45 + u2 * p67);
+}
+
+// θ_k² for θ_k the rotation angle of a_k⁻¹ b_k in [0, π] (angle_between);
+// rows of 4·stride floats (w, x, y, z), unit quaternions. With d∓ = |a ∓ b|²,
+// min(d−, d+) = 4 sin²(θ/4) and max(d−, d+) = 4 cos²(θ/4) (the smaller one is
+// the shorter way round, as |w| is in angle_between), so u = min / max =
+// tan²(θ/4) in [0, 1] and θ² = 16·u·(atan(√u)/√u)². The differences of nearly
+// equal quaternions are exact in float, so this is exact near θ = 0 as
+// angle_between's atan2 is, with no square root and no branch.
+inline Chunk rotation_angles_squared(const float* a, const float* b, int stride) {
+  const Chunk aw = load(a), ax = load(a + stride), ay = load(a + 2 * stride), az = load(a + 3 * stride);
+  const Chunk bw = load(b), bx = load(b + stride), by = load(b + 2 * stride), bz = load(b + 3 * stride);
+  const Chunk dm = ((aw - bw).square() + (ax - bx).square()) + ((ay - by).square() + (az - bz).square());
+  const Chunk dp = ((aw + bw).square() + (ax + bx).square()) + ((ay + by).square() + (az + bz).square());
+  // The floor only keeps a zero quaternion finite (u = 0).
+  const Chunk u = dm.min(dp) / dm.max(dp).max(1e-30f);
+  return 16.0f * u * atan_ratio(u).square();
+}
+
+// F applied to x given as x² (every component: squared offsets, squared
+// angles), with the weight's scale folded in: squared c·x², Manhattan c·x,
+// sigmoid c·u/(1+u) with u = x·param (param = 1/s), power c·(x²)^param
+// (param = n/2).
+template <Shaping S>
+inline Chunk shaped(const Chunk& x2, float param) {
+  if constexpr (S == Shaping::squared) {
+    return x2;
+  } else if constexpr (S == Shaping::manhattan) {
+    return x2.sqrt();
+  } else if constexpr (S == Shaping::sigmoid) {
+    const Chunk u = x2.sqrt() * param;
+    return u / (1.0f + u);
+  } else {
+    // Eigen's vectorised pow: exactly 0 for x² = 0 (exp(n·log x) would give
+    // Eigen's clamped 6e-39), and faster here than exp and log.
+    return x2.pow(param);
+  }
+}
+
+// Row kernel of one term: out[j] += Σ_k c_k F(x_k(a, b_j)) for `count` frames
+// of b, `b` pointing at the first frame's rows, `b_step` floats between frames.
+template <Component C, Shaping S>
+struct RowKernel {
+  template <class K>
+  static void run(const K& k, const float* a, const float* b, size_t b_step, int count, float* out) {
+    const int stride = k.stride;
+    const float* w = k.weights.data();
+    const int* chunks = k.chunks.data();
+    const int nc = static_cast<int>(k.chunks.size());
+    for (int j = 0; j < count; ++j, b += b_step) {
+      Chunk acc = Chunk::Zero();
+      for (int q = 0; q < nc; ++q) {
+        const int c = chunks[q];
+        if constexpr (C == Component::angles)
+          acc += load(w + c) * shaped<S>(rotation_angles_squared(a + c, b + c, stride), k.param);
+        else
+          acc += load(w + c) * shaped<S>(offset_squared(a + c, b + c, stride), k.param);
+      }
+      out[j] += acc.sum();
+    }
+  }
+};
+}  // namespace
+
+Result<FrameMetric> FrameMetric::create(int joints, std::vector<FrameTerm> terms) {
+  if (joints < 0) return InputError{"", "", "a metric needs a joint count >= 0"};
+  FrameMetric m;
+  m.joints_ = joints;
+  const int stride = (joints + kLanes - 1) / kLanes * kLanes;
+  for (size_t t = 0; t < terms.size(); ++t) {
+    const FrameTerm& term = terms[t];
+    const std::string where = "term " + std::to_string(t);
+    if (static_cast<int>(term.joint_weights.size()) != joints)
+      return InputError{"", where,
+                        "has " + std::to_string(term.joint_weights.size()) + " joint weights for " +
+                            std::to_string(joints) + " joints"};
+    for (double w : term.joint_weights)
+      if (!std::isfinite(w) || w < 0) return InputError{"", where, "joint weights must be finite and >= 0"};
+    if (!std::isfinite(term.scale) || term.scale <= 0) return InputError{"", where, "scale must be > 0"};
+    if (term.shaping == Shaping::power && (!std::isfinite(term.n) || term.n <= 0))
+      return InputError{"", where, "power n must be > 0"};
+    Kernel k;
+    k.component = term.component;
+    k.stride = stride;
+    k.weights.assign(stride, 0.0f);
+    const double s = term.scale;
+    double fold = 1.0;
+    switch (term.shaping) {
+      case Shaping::squared: fold = 1.0 / (s * s); break;
+      case Shaping::manhattan: fold = 1.0 / s; break;
+      case Shaping::sigmoid: fold = 1.0, k.param = static_cast<float>(1.0 / s); break;
+      case Shaping::power:
+        fold = std::pow(s, -term.n);
+        k.param = static_cast<float>(term.n / 2.0);
+        break;
+    }
+    for (int j = 0; j < joints; ++j) k.weights[j] = static_cast<float>(term.joint_weights[j] * fold);
+    for (int c = 0; c < stride; c += kLanes)
+      if (std::any_of(k.weights.begin() + c, k.weights.begin() + c + kLanes, [](float w) { return w != 0.0f; }))
+        k.chunks.push_back(c);
+    auto pick = [&](auto component) -> RowFn {
+      constexpr Component C = decltype(component)::value;
+      switch (term.shaping) {
+        case Shaping::squared: return &RowKernel<C, Shaping::squared>::template run<Kernel>;
+        case Shaping::manhattan: return &RowKernel<C, Shaping::manhattan>::template run<Kernel>;
+        case Shaping::sigmoid: return &RowKernel<C, Shaping::sigmoid>::template run<Kernel>;
+        case Shaping::power: return &RowKernel<C, Shaping::power>::template run<Kernel>;
+      }
+      return nullptr;
+    };
+    switch (term.component) {
+      case Component::angles: k.row = pick(std::integral_constant<Component, Component::angles>{}); break;
+      case Component::positions: k.row = pick(std::integral_constant<Component, Component::positions>{}); break;
+      case Component::velocities: k.row = pick(std::integral_constant<Component, Component::velocities>{}); break;
+    }
+    m.kernels_.push_back(std::move(k));
+  }
+  for (int j = 0; j < joints; ++j)
+    if (std::any_of(terms.begin(), terms.end(), [&](const FrameTerm& t) { return t.joint_weights[j] > 0; }))
+      m.weighted_.push_back(j);
+  const int compact_stride = (static_cast<int>(m.weighted_.size()) + kLanes - 1) / kLanes * kLanes;
+  if (compact_stride < stride) {
+    std::vector<FrameTerm> on_weighted = terms;
+    for (FrameTerm& t : on_weighted) {
+      std::vector<double> w;
+      for (int j : m.weighted_) w.push_back(t.joint_weights[j]);
+      t.joint_weights = std::move(w);
+    }
+    auto c = create(static_cast<int>(m.weighted_.size()), std::move(on_weighted));
+    if (!c) return c.error();
+    m.compact_ = std::make_shared<const FrameMetric>(std::move(*c));
+  }
+  m.terms_ = std::move(terms);
+  return m;
+}
+
+Result<FrameMetric> FrameMetric::from_metric(const Metric& metric) {
+  const int J = static_cast<int>(metric.joint_names().size());
+  for (int g = 0; g < metric.groups.group_count(); ++g)
+    for (int k : metric.groups.joints[g])
+      if (k < 0 || k >= J)
+        return InputError{"", "group " + metric.groups.names[g], "joint index " + std::to_string(k) + " outside the skeleton"};
+  std::vector<FrameTerm> terms;
+  for (const MetricTerm& t : metric.terms)
+    terms.push_back({t.component, t.shaping, t.n, t.scale, joint_weights(t, metric.groups, J)});
+  return create(J, std::move(terms));
+}
+
+std::string FrameMetric::mismatch(const FrameFeatures& f) const {
+  if (f.joints() == joints_) return "";
+  return "metric is for " + std::to_string(joints_) + " joints, frames have " + std::to_string(f.joints());
+}
+
+void FrameMetric::accumulate(const FrameFeatures& a, int i, const FrameFeatures& b, int begin, int end, float* out) const {
+  std::fill(out, out + (end - begin), 0.0f);
+  if (begin >= end) return;
+  const int s = b.stride();
+  for (const Kernel& k : kernels_) {
+    switch (k.component) {
+      case Component::angles: k.row(k, a.rotations(i), b.rotations(begin), 4 * static_cast<size_t>(s), end - begin, out); break;
+      case Component::positions: k.row(k, a.positions(i), b.positions(begin), 3 * static_cast<size_t>(s), end - begin, out); break;
+      case Component::velocities: k.row(k, a.velocities(i), b.velocities(begin), 3 * static_cast<size_t>(s), end - begin, out); break;
+    }
+  }
+}
+
+float FrameMetric::distance(const FrameFeatures& a, int i, const FrameFeatures& b, int j) const {
+  float d = std::numeric_limits<float>::quiet_NaN();
+  if (a.joints() != joints_ || b.joints() != joints_ || i < 0 || i >= a.frames() || j < 0 || j >= b.frames()) return d;
+  accumulate(a, i, b, j, j + 1, &d);
+  return d;
+}
+
+bool FrameMetric::distances(const FrameFeatures& a, int i, const FrameFeatures& b, int begin, int end, float* out) const {
+  if (a.joints() != joints_ || b.joints() != joints_ || i < 0 || i >= a.frames() || begin < 0 || end > b.frames() ||
+      begin > end)
+    return false;
+  accumulate(a, i, b, begin, end, out);
+  return true;
+}
+
+Status FrameMetric::motion_map(const FrameFeatures& a, const FrameFeatures& b, std::span<float> out, int threads) const {
+  for (const FrameFeatures* f : {&a, &b})
+    if (std::string e = mismatch(*f); !e.empty()) return InputError{"", "", e};
+  const size_t n = a.frames(), m = b.frames();
+  if (out.size() != n * m)
+    return InputError{"", "", "motion map buffer holds " + std::to_string(out.size()) + " floats, needs " + std::to_string(n * m)};
+  if (compact_) {
+    // Only the weighted joints: fewer chunks per pair.
+    const FrameFeatures ca = a.joint_subset(weighted_), cb = b.joint_subset(weighted_);
+    compact_->map_tiles(ca, cb, out.data(), threads);
+  } else {
+    map_tiles(a, b, out.data(), threads);
+  }
+  return Ok{};
+}
+
+void FrameMetric::map_tiles(const FrameFeatures& a, const FrameFeatures& b, float* out, int threads) const {
+  // Tiles: kRows frames of a against kCols frames of b, so that the b tile
+  // (about 240 KB for all three components of 21 joints) stays in cache
+  // while the rows of a pass over it. One tile row per work item.
+  constexpr int kRows = 16, kCols = 256;
+  const int n = a.frames(), m = b.frames();
+  const int row_tiles = (n + kRows - 1) / kRows;
+  parallel_for(row_tiles, std::max(1, threads), [&](int t, int) {
+    const int i0 = t * kRows, i1 = std::min(n, i0 + kRows);
+    for (int j0 = 0; j0 < m; j0 += kCols) {
+      const int j1 = std::min(m, j0 + kCols);
+      for (int i = i0; i < i1; ++i) accumulate(a, i, b, j0, j1, out + static_cast<size_t>(i) * m + j0);
+    }
+  });
+}
+
+Result<std::vector<float>> FrameMetric::motion_map(const FrameFeatures& a, const FrameFeatures& b, int threads) const {
+  std::vector<float> out(static_cast<size_t>(a.frames()) * b.frames());
+  if (Status s = motion_map(a, b, std::span<float>(out), threads); !s) return s.error();
+  return out;
+}
+
+Result<ClipMatch> FrameMetric::clip_distance(const FrameFeatures& a, const FrameFeatures& b) const {
+  const int n = a.frames();
+  if (n == 0) return InputError{"", "", "clip has no samples"};
+  if (b.frames() != n)
+    return InputError{"", "", "clips have " + std::to_string(n) + " and " + std::to_string(b.frames()) +
+                                  " samples; resample both to the same N"};
+  auto map = motion_map(a, b, 1);
+  if (!map) return map.error();
+  ClipMatch best;
+  best.distance = std::numeric_limits<double>::infinity();
+  for (int phi = 0; phi < n; ++phi) {
+    double s = 0.0;
+    for (int i = 0; i < n; ++i) s += (*map)[static_cast<size_t>(i) * n + (i + phi) % n];
+    if (s / n < best.distance) best.distance = s / n, best.phase = phi;
+  }
+  return best;
+}
+
+}  // namespace plm
