@@ -7,7 +7,7 @@
 #include <type_traits>
 
 #include "metric/components.h"
-#include "metric/parallel.h"
+#include "stimuli/parallel.h"
 
 namespace plm {
 namespace {

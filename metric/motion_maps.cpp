@@ -1,12 +1,12 @@
 #include "metric/motion_maps.h"
 
 #include <algorithm>
-#include <thread>
 
 #include "metric/clip_alignment.h"
 #include "metric/fit_figures.h"
 #include "metric/frame_metric.h"
 #include "plot/motion_map_figure.h"
+#include "stimuli/parallel.h"
 
 namespace plm {
 namespace {
@@ -46,8 +46,8 @@ plot::MotionMap as_figure(const Eigen::MatrixXd& map, Component c, const std::st
 Eigen::MatrixXd component_map(const WalkerFeatures& a, const WalkerFeatures& b, Component component,
                               const std::vector<int>& joints) {
   const int n = a.samples, m = b.samples;
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, m);
-  if (n == 0 || m == 0) return M;
+  if (n == 0 || m == 0) return Eigen::MatrixXd::Zero(n, m);
+  Eigen::MatrixXd M(n, m);  // every entry is written below
   // One Manhattan term weighting each listed joint once (twice if listed
   // twice), through the runtime's float kernels on every core.
   const int J = static_cast<int>(a.rotations[0].size());
@@ -55,12 +55,23 @@ Eigen::MatrixXd component_map(const WalkerFeatures& a, const WalkerFeatures& b, 
   for (int k : joints)
     if (k >= 0 && k < J) w[k] += 1.0;
   auto metric = FrameMetric::create(J, {{component, Shaping::manhattan, 1.0, 1.0, std::move(w)}});
-  if (!metric) return M;
-  const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  auto map = metric->motion_map(pack_features(a), pack_features(b), threads);
-  if (!map) return M;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) M(i, j) = (*map)[static_cast<size_t>(i) * m + j];
+  if (!metric) return Eigen::MatrixXd::Zero(n, m);
+  const int threads = default_threads();
+  const FrameFeatures fa = pack_features(a), fb = pack_features(b);
+  // A block of rows of M at a time, so the float map never exists whole
+  // beside it; computed as the block's transpose (b against those frames of
+  // a: the distance is symmetric), which is M's column-major order.
+  constexpr int kRows = 256;
+  std::vector<float> block(static_cast<size_t>(std::min(n, kRows)) * m);
+  for (int i0 = 0; i0 < n; i0 += kRows) {
+    const int rows = std::min(kRows, n - i0);
+    std::vector<int> idx(rows);
+    for (int r = 0; r < rows; ++r) idx[r] = i0 + r;
+    const std::span<float> out(block.data(), static_cast<size_t>(rows) * m);
+    if (!metric->motion_map(fb, fa.subset(idx), out, threads)) return Eigen::MatrixXd::Zero(n, m);
+    for (int j = 0; j < m; ++j)
+      for (int r = 0; r < rows; ++r) M(i0 + r, j) = out[static_cast<size_t>(j) * rows + r];
+  }
   return M;
 }
 

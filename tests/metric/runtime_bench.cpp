@@ -9,7 +9,8 @@
 //                      on the same clips, and BM_MotionMap10kRootNormalised its
 //                      definition through FrameMetric
 //   BM_ComponentMap10k the figures' component_map (metric/motion_maps.h), now on
-//                      FrameMetric, returning an 800 MB double matrix
+//                      FrameMetric, returning an 800 MB double matrix, and
+//                      BM_ComponentMap10kDouble its double loop before
 //   BM_ClipDistance    Metric::clip_distance (double) against FrameMetric's, N = 100
 //   BM_FrameIndexQuery nearest 10 frames of a 100,000-frame walk database, per
 //                      metric, pruned and full scan; counters: frames evaluated
@@ -24,6 +25,7 @@
 #include <algorithm>
 #include <map>
 
+#include "metric/components.h"
 #include "metric/frame_index.h"
 #include "metric/frame_metric.h"
 #include "metric/motion_maps.h"
@@ -217,6 +219,25 @@ void BM_ComponentMap10k(benchmark::State& state) {
   state.SetLabel("metric/motion_maps.h component_map, positions: FrameMetric into a double matrix, all cores");
 }
 BENCHMARK(BM_ComponentMap10k)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+void BM_ComponentMap10kDouble(benchmark::State& state) {
+  // component_map as it was before FrameMetric: joint_differences per pair, in double.
+  const plm::WalkerFeatures& a = clip_a().features;
+  const plm::WalkerFeatures& b = clip_b().features;
+  std::vector<double> x(21);
+  for (auto _ : state) {
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(a.samples, b.samples);
+    for (int i = 0; i < a.samples; ++i)
+      for (int j = 0; j < b.samples; ++j) {
+        plm::joint_differences(Component::positions, a, i, b, j, x.data());
+        for (int k = 0; k < 21; ++k) M(i, j) += x[k];
+      }
+    benchmark::DoNotOptimize(M.sum());
+  }
+  state.SetItemsProcessed(state.iterations() * 10000LL * 10000LL);
+  state.SetLabel("component_map before FrameMetric, positions, double, 1 thread");
+}
+BENCHMARK(BM_ComponentMap10kDouble)->Unit(benchmark::kSecond)->Iterations(1);
 
 void BM_ClipDistance(benchmark::State& state) {
   const bool use_float = state.range(0) == 1;
