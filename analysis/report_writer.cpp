@@ -12,6 +12,7 @@
 #include "analysis/figures.h"
 #include "plm/version.h"
 #include "plot/html.h"
+#include "stimuli/base64.h"
 
 namespace plm::analysis {
 namespace {
@@ -361,7 +362,7 @@ std::string report_html(const AnalysedStudy& s, const std::vector<ReportFigure>&
   for (size_t i = 0; i < figures.size(); ++i) {
     const ReportFigure& f = figures[i];
     h += "<figure id=\"fig-" + esc(f.stem) + "\"><img width=\"" + std::to_string(static_cast<int>(f.width)) + "\" alt=\"" + esc(f.caption) + "\" src=\"data:image/png;base64," +
-         plot::base64(f.png) + "\"><figcaption><b>Figure " + std::to_string(i + 1) + ".</b> " + esc(f.caption) +
+         base64_encode(f.png) + "\"><figcaption><b>Figure " + std::to_string(i + 1) + ".</b> " + esc(f.caption) +
          " <span class=\"files\">(" + esc(f.stem) + ".svg, " + esc(f.stem) + ".pdf, " + esc(f.stem) +
          ".png)</span></figcaption></figure>\n";
   }

@@ -11,6 +11,7 @@
 #include "plm/version.h"
 #include "plot/html.h"
 #include "plot/provenance.h"
+#include "stimuli/base64.h"
 
 namespace plm {
 
@@ -189,7 +190,7 @@ const char* kSortScript =
 
 std::string img_tag(const std::string& png, double width, const std::string& caption, const std::string& files) {
   return "<figure><img width=\"" + std::to_string(static_cast<int>(width)) + "\" src=\"data:image/png;base64," +
-         plot::base64(png) + "\" alt=\"" + html_escape(caption) + "\"><figcaption>" + html_escape(caption) +
+         base64_encode(png) + "\" alt=\"" + html_escape(caption) + "\"><figcaption>" + html_escape(caption) +
          " <span class=\"ci\">(" + html_escape(files) + ".svg, .pdf, .png)</span></figcaption></figure>";
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// The small text helpers every report shares: HTML escaping, base64 for data
-// URIs, and printf-style number formatting.
+// The small text helpers every report shares: HTML escaping and printf-style
+// number formatting (base64 for data: URLs is stimuli/base64.h).
 #include <string>
 #include <string_view>
 
@@ -9,8 +9,6 @@ namespace plm::plot {
 // Escapes & < > " and ' for HTML text and attribute values.
 std::string html_escape(std::string_view s);
 
-// Standard base64 (RFC 4648, with padding) of bytes.
-std::string base64(std::string_view bytes);
 
 // `v` printed with a printf format holding one double conversion ("%.3f");
 // "n/a" for NaN and infinities.

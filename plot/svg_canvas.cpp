@@ -2,6 +2,7 @@
 
 #include "plot/cairo_canvas.h"
 #include "plot/html.h"
+#include "stimuli/base64.h"
 
 namespace plm::plot {
 namespace {
@@ -60,7 +61,7 @@ void SvgCanvas::cells(double x, double y, double w, double h, int cols, int rows
   body_ += "<image x=\"" + n(x) + "\" y=\"" + n(y) + "\" width=\"" + n(w) + "\" height=\"" + n(h) +
            "\" preserveAspectRatio=\"none\" style=\"image-rendering:pixelated\" "
            "href=\"data:image/png;base64," +
-           base64(cells_png(cols, rows, rgb)) + "\"/>\n";
+           base64_encode(cells_png(cols, rows, rgb)) + "\"/>\n";
 }
 
 void SvgCanvas::clip(double x, double y, double w, double h) {

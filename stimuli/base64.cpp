@@ -36,6 +36,10 @@ std::string base64_encode(const uint8_t* bytes, size_t n) {
   return out;
 }
 
+std::string base64_encode(std::string_view bytes) {
+  return base64_encode(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+}
+
 std::optional<std::vector<uint8_t>> base64_decode(std::string_view text) {
   if (text.size() % 4 != 0) return std::nullopt;
   size_t pad = 0;

@@ -18,6 +18,10 @@ target_compile_definitions(plm_test_common INTERFACE
   PLM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   PLM_BINARY_DIR="${CMAKE_BINARY_DIR}")
 
+# Reading PNG screenshots and figures back (stb_image compiled once).
+add_library(plm_test_png STATIC ${CMAKE_CURRENT_SOURCE_DIR}/common/png_image.cpp)
+target_include_directories(plm_test_png PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common PRIVATE ${STB_INCLUDE_DIR})
+
 # plm_add_test(name SOURCES... LIBS...)
 function(plm_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})

@@ -7,21 +7,9 @@
 #include <cstdlib>
 #include <filesystem>
 
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#pragma GCC diagnostic ignored "-Wunused-parameter"
-#pragma GCC diagnostic ignored "-Wunused-function"
-#pragma GCC diagnostic ignored "-Wsign-compare"
-#endif
-#define STB_IMAGE_IMPLEMENTATION
-#define STB_IMAGE_STATIC
-#include <stb_image.h>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
 
 #include "cli_helpers.h"
+#include "png_image.h"
 #include "sim_study.h"
 
 namespace fs = std::filesystem;
@@ -46,13 +34,14 @@ int chromium_run(const std::string& chromium, const TempDir& d, const std::strin
 
 // Fraction of pixels that are not (near) white: a blank page scores ~0.
 double ink(const std::string& png, int* w, int* h) {
-  int n = 0;
-  unsigned char* px = stbi_load(png.c_str(), w, h, &n, 3);
-  if (!px) return -1;
+  const auto im = plm_test::load_png(png);
+  if (im.empty()) return -1;
+  *w = im.w;
+  *h = im.h;
+  const unsigned char* px = im.rgb.data();
   long dark = 0;
   for (long i = 0; i < static_cast<long>(*w) * *h; ++i)
     dark += px[3 * i] < 200 || px[3 * i + 1] < 200 || px[3 * i + 2] < 200;
-  stbi_image_free(px);
   return static_cast<double>(dark) / (static_cast<double>(*w) * *h);
 }
 

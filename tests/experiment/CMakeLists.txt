@@ -22,7 +22,7 @@ endif()
 
 if(PLM_EXPERIMENT_GL_TESTS AND TARGET plm_experiment_gl)
   add_executable(experiment_gl_test ${PLM_EXPERIMENT_GL_TESTS})
-  target_link_libraries(experiment_gl_test PRIVATE plm_test_common plm_experiment_gl)
+  target_link_libraries(experiment_gl_test PRIVATE plm_test_common plm_test_png plm_experiment_gl)
   if(TARGET plm-experiment)
     add_dependencies(experiment_gl_test plm-experiment)
   endif()

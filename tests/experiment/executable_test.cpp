@@ -31,28 +31,9 @@ using namespace plm::schema;
 namespace {
 
 const std::string kExe = PLM_BINARY_DIR "/experiment/plm-experiment";
+using plm_test::slurp;
+using plm_test::TempDir;
 const std::string kObserver = PLM_SOURCE_DIR "/experiment/observers/default21-style-observer.json";
-
-struct TempDir {
-  fs::path dir;
-  TempDir() {
-    dir = fs::temp_directory_path() / ("plm-exp-test-" + new_uuid());
-    fs::create_directories(dir);
-  }
-  ~TempDir() { fs::remove_all(dir); }
-  std::string file(const std::string& name) const { return (dir / name).string(); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(file(name), std::ios::binary) << text;
-    return file(name);
-  }
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 struct Exec {
   int code = -1;

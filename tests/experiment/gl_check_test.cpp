@@ -20,29 +20,10 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::string kExe = PLM_BINARY_DIR "/experiment/plm-experiment";
+using plm_test::slurp;
+using plm_test::TempDir;
 
 bool have_display() { return std::getenv("DISPLAY") != nullptr; }
-
-struct TempDir {
-  fs::path dir;
-  TempDir() {
-    dir = fs::temp_directory_path() / ("plm-gl-check-" + plm::schema::new_uuid());
-    fs::create_directories(dir);
-  }
-  ~TempDir() { fs::remove_all(dir); }
-  std::string file(const std::string& name) const { return (dir / name).string(); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(file(name), std::ios::binary) << text;
-    return file(name);
-  }
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 const char* kRows[] = {"display",        "monitor",       "resolution",    "refresh_rate",
                        "vsync",          "frame_time",    "dropped_frames", "input_latency",

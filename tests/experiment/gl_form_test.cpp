@@ -9,7 +9,6 @@
 #include <gtest/gtest.h>
 
 #include <dlfcn.h>
-#include <poll.h>
 
 #include <algorithm>
 #include <array>
@@ -21,16 +20,10 @@
 #include <sstream>
 #include <thread>
 
+#include "png_image.h"
 #include "process.h"
 #include "schema/session_db.h"
 #include "stimuli/png.h"
-
-#define STB_IMAGE_IMPLEMENTATION
-#define STB_IMAGE_STATIC
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-function"
-#include <stb/stb_image.h>
-#pragma GCC diagnostic pop
 
 namespace fs = std::filesystem;
 using namespace plm::schema;
@@ -39,63 +32,12 @@ using namespace std::chrono_literals;
 namespace {
 
 const std::string kExe = PLM_BINARY_DIR "/experiment/plm-experiment";
-
-struct TempDir {
-  fs::path dir;
-  TempDir() {
-    dir = fs::temp_directory_path() / ("plm-gl-form-" + new_uuid());
-    fs::create_directories(dir);
-  }
-  ~TempDir() {
-    if (std::getenv("PLM_KEEP_TEST_DIR")) return;
-    fs::remove_all(dir);
-  }
-  std::string file(const std::string& name) const { return (dir / name).string(); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(file(name), std::ios::binary) << text;
-    return file(name);
-  }
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string find_in_path(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path ? path : "/usr/bin");
-  std::string d;
-  while (std::getline(dirs, d, ':'))
-    if (!d.empty() && access((d + "/" + name).c_str(), X_OK) == 0) return d + "/" + name;
-  return "";
-}
-
-// An X server of the test's own (no window manager: keys go to the window under the pointer).
-struct Xvfb {
-  pid_t pid = -1;
-  std::string display;
-  bool start(const TempDir& t) {
-    const std::string exe = find_in_path("Xvfb");
-    int fds[2];
-    if (exe.empty() || pipe(fds) != 0) return false;
-    pid = proc::spawn(exe, {"-displayfd", std::to_string(fds[1]), "-screen", "0", "1024x768x24", "-nolisten", "tcp"},
-                      t.file("xvfb.out"), t.file("xvfb.err"));
-    close(fds[1]);
-    std::string number;
-    char c;
-    pollfd p{fds[0], POLLIN, 0};
-    while (poll(&p, 1, 60000) > 0 && read(fds[0], &c, 1) == 1 && c != '\n') number += c;
-    close(fds[0]);
-    display = ":" + number;
-    return !number.empty();
-  }
-  ~Xvfb() {
-    if (pid > 0) kill(pid, SIGKILL), proc::wait_exit(pid);
-  }
-};
+using plm_test::Image;
+using plm_test::load_png;
+using plm_test::slurp;
+using plm_test::TempDir;
+using proc::on_display;
+using proc::Xvfb;
 
 // Keys and clicks through XTest (libX11 / libXtst loaded at run time, as in
 // gl_input_test.cpp). Characters the keymap has no key for (ř, ň, ...) get a
@@ -206,22 +148,6 @@ struct XInput {
 
 constexpr unsigned long kTab = 0xff09, kReturn = 0xff0d, kBackSpace = 0xff08, kEscape = 0xff1b;
 
-struct Image {
-  int w = 0, h = 0;
-  std::vector<unsigned char> rgb;
-  const unsigned char* at(int x, int y) const { return &rgb[(size_t(y) * size_t(w) + size_t(x)) * 3]; }
-};
-
-Image load_png(const std::string& path) {
-  Image im;
-  int n = 0;
-  unsigned char* p = stbi_load(path.c_str(), &im.w, &im.h, &n, 3);
-  if (!p) return im;
-  im.rgb.assign(p, p + size_t(im.w) * size_t(im.h) * 3);
-  stbi_image_free(p);
-  return im;
-}
-
 struct Box {
   int x0, y0, x1, y1;
   int cx() const { return (x0 + x1) / 2; }
@@ -329,13 +255,6 @@ std::string write_study(const TempDir& t) {
       {"name": "handedness", "label": "Ruka", "kind": "choice", "options": ["levá", "pravá", "obě"]}]})json");
 }
 
-proc::Options on_display(const Xvfb& x) {
-  proc::Options o;
-  o.set_env = {{"DISPLAY", x.display}};
-  o.unset_env = {"WAYLAND_DISPLAY"};
-  return o;
-}
-
 void keep_for_docs(const TempDir& t, const std::string& shot, const std::string& as) {
   if (const char* dir = std::getenv("PLM_DOC_IMAGES"))
     fs::copy_file(t.file("shots/" + shot), fs::path(dir) / as, fs::copy_options::overwrite_existing);
@@ -346,7 +265,7 @@ void keep_for_docs(const TempDir& t, const std::string& shot, const std::string&
 TEST(GlForm, ParticipantFillsTheFormWithRealKeysAndClicksAndTheAnswersAreStored) {
   TempDir t;
   Xvfb x;
-  if (!x.start(t)) GTEST_SKIP() << "no Xvfb to run an X server of the test's own";
+  if (!x.start(t.dir)) GTEST_SKIP() << "no Xvfb to run an X server of the test's own";
   XInput in;
   if (!in.open(x.display, U"0123456789 Plzeň"))
     GTEST_SKIP() << "libX11/libXtst or the XTEST extension not available";
@@ -439,7 +358,7 @@ TEST(GlForm, ParticipantFillsTheFormWithRealKeysAndClicksAndTheAnswersAreStored)
 TEST(GlForm, EscapeThenQuitOnTheFormAbortsTheSession) {
   TempDir t;
   Xvfb x;
-  if (!x.start(t)) GTEST_SKIP() << "no Xvfb to run an X server of the test's own";
+  if (!x.start(t.dir)) GTEST_SKIP() << "no Xvfb to run an X server of the test's own";
   XInput in;
   if (!in.open(x.display, U"q")) GTEST_SKIP() << "libX11/libXtst or the XTEST extension not available";
   const std::string db = t.file("q.sqlite"), shots = t.file("shots");

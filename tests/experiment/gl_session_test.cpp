@@ -4,8 +4,6 @@
 // killed mid-session like a crashing display server.
 #include <gtest/gtest.h>
 
-#include <poll.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -22,65 +20,10 @@ using namespace plm::schema;
 namespace {
 
 const std::string kExe = PLM_BINARY_DIR "/experiment/plm-experiment";
-
-struct TempDir {
-  fs::path dir;
-  TempDir() {
-    dir = fs::temp_directory_path() / ("plm-gl-session-" + new_uuid());
-    fs::create_directories(dir);
-  }
-  ~TempDir() { fs::remove_all(dir); }
-  std::string file(const std::string& name) const { return (dir / name).string(); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(file(name), std::ios::binary) << text;
-    return file(name);
-  }
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string find_in_path(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path ? path : "/usr/bin");
-  std::string d;
-  while (std::getline(dirs, d, ':'))
-    if (!d.empty() && access((d + "/" + name).c_str(), X_OK) == 0) return d + "/" + name;
-  return "";
-}
-
-// An X server of the test's own: Xvfb picks a free display and reports it (-displayfd).
-struct Xvfb {
-  pid_t pid = -1;
-  std::string display;
-  bool start(const TempDir& t) {
-    const std::string exe = find_in_path("Xvfb");
-    int fds[2];
-    if (exe.empty() || pipe(fds) != 0) return false;
-    pid = proc::spawn(exe, {"-displayfd", std::to_string(fds[1]), "-screen", "0", "1024x768x24", "-nolisten", "tcp"},
-                      t.file("xvfb.out"), t.file("xvfb.err"));
-    close(fds[1]);
-    std::string number;
-    char c;
-    pollfd p{fds[0], POLLIN, 0};
-    // Xvfb writes the number once it accepts connections (EOF if it fails).
-    while (poll(&p, 1, 60000) > 0 && read(fds[0], &c, 1) == 1 && c != '\n') number += c;
-    close(fds[0]);
-    display = ":" + number;
-    return !number.empty();
-  }
-  void kill_now() {
-    if (pid <= 0) return;
-    kill(pid, SIGKILL);
-    proc::wait_exit(pid);
-    pid = -1;
-  }
-  ~Xvfb() { kill_now(); }
-};
+using plm_test::slurp;
+using plm_test::TempDir;
+using proc::on_display;
+using proc::Xvfb;
 
 std::string quick_observer(const TempDir& t) {
   return t.write("observer.json", R"({"truth": {"kind": "style"}, "noise_sd": 0.1, "lapse_rate": 0,
@@ -90,13 +33,6 @@ std::string quick_observer(const TempDir& t) {
 std::string short_study(const TempDir& t, int trials) {
   return t.write("study.json", R"({"trials": )" + std::to_string(trials) +
                                    R"(, "fixation_s": 0.3, "window_width": 480, "window_height": 270})");
-}
-
-proc::Options on_display(const Xvfb& x) {
-  proc::Options o;
-  o.set_env = {{"DISPLAY", x.display}};
-  o.unset_env = {"WAYLAND_DISPLAY"};
-  return o;
 }
 
 int answered_in(const std::string& db) {
@@ -125,7 +61,7 @@ double last_time(const std::vector<AttemptRecord>& a, const std::vector<EventRec
 TEST(GlSession, LosingTheXServerEndsTheSessionAbortedWithEverythingSaved) {
   TempDir t;
   Xvfb x;
-  if (!x.start(t)) GTEST_SKIP() << "no Xvfb to run an X server of the test's own";
+  if (!x.start(t.dir)) GTEST_SKIP() << "no Xvfb to run an X server of the test's own";
   const std::string db = t.file("x.sqlite");
   const pid_t pid = proc::spawn(kExe, {"--participant", "X", "--db", db, "--config", short_study(t, 30),
                                        "--simulate", quick_observer(t)},
@@ -156,7 +92,7 @@ TEST(GlSession, LosingTheXServerEndsTheSessionAbortedWithEverythingSaved) {
 TEST(GlSession, WindowedResumeContinuesTheSessionClock) {
   TempDir t;
   Xvfb x;
-  if (!x.start(t)) GTEST_SKIP() << "no Xvfb to run an X server of the test's own";
+  if (!x.start(t.dir)) GTEST_SKIP() << "no Xvfb to run an X server of the test's own";
   const std::string db = t.file("r.sqlite");
   const std::string obs = quick_observer(t), study = short_study(t, 5);
   const pid_t pid = proc::spawn(kExe, {"--participant", "R", "--db", db, "--config", study, "--simulate", obs},
@@ -198,7 +134,7 @@ TEST(GlSession, WindowedResumeContinuesTheSessionClock) {
 TEST(GlSession, MissingMonitorLeavesNothingBehind) {
   TempDir t;
   Xvfb x;
-  if (!x.start(t)) GTEST_SKIP() << "no Xvfb to run an X server of the test's own";
+  if (!x.start(t.dir)) GTEST_SKIP() << "no Xvfb to run an X server of the test's own";
   const std::string db = t.file("m.sqlite");
   const std::string obs = quick_observer(t), study = short_study(t, 2);
   const pid_t bad = proc::spawn(kExe, {"--participant", "M", "--db", db, "--config", study, "--simulate", obs,

@@ -19,33 +19,17 @@
 #include "stimuli/mannequin.h"
 #include "stimuli/procedural_walker.h"
 
-#define STB_IMAGE_IMPLEMENTATION
-#define STB_IMAGE_STATIC
-#include <stb/stb_image.h>
+#include "png_image.h"
 
 using namespace plm::experiment;
+using plm_test::Image;
+using plm_test::load_png;
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
 bool have_display() { return std::getenv("DISPLAY") != nullptr; }
-
-struct Image {
-  int w = 0, h = 0;
-  std::vector<unsigned char> rgb;  // top row first
-  const unsigned char* at(int x, int y) const { return &rgb[(size_t(y) * size_t(w) + size_t(x)) * 3]; }
-};
-
-Image load_png(const std::string& path) {
-  Image im;
-  int n = 0;
-  unsigned char* p = stbi_load(path.c_str(), &im.w, &im.h, &n, 3);
-  if (!p) return im;
-  im.rgb.assign(p, p + size_t(im.w) * size_t(im.h) * 3);
-  stbi_image_free(p);
-  return im;
-}
 
 // The walker's pixels in one quadrant of the screenshot: the mannequin is
 // painted red (wood colour (1, 0.1, 0.05)) on a grey background with the

@@ -16,31 +16,15 @@
 #include "experiment/trial_plan.h"
 #include "stimuli/procedural_walker.h"
 
-#define STB_IMAGE_IMPLEMENTATION
-#define STB_IMAGE_STATIC
-#include <stb/stb_image.h>
+#include "png_image.h"
 
 using namespace plm::experiment;
+using plm_test::Image;
+using plm_test::load_png;
 
 namespace {
 
 bool have_display() { return std::getenv("DISPLAY") != nullptr || std::getenv("WAYLAND_DISPLAY") != nullptr; }
-
-struct Image {
-  int w = 0, h = 0;
-  std::vector<unsigned char> rgb;  // top row first
-  const unsigned char* at(int x, int y) const { return &rgb[(size_t(y) * size_t(w) + size_t(x)) * 3]; }
-};
-
-Image load_png(const std::string& path) {
-  Image im;
-  int n = 0;
-  unsigned char* p = stbi_load(path.c_str(), &im.w, &im.h, &n, 3);
-  if (!p) return im;
-  im.rgb.assign(p, p + size_t(im.w) * size_t(im.h) * 3);
-  stbi_image_free(p);
-  return im;
-}
 
 // Pixels in [x0, x1) x [y0, y1) (fractions of the image) whose colour differs
 // from `bg` (0..1) by more than 12/255 in some channel.

@@ -17,33 +17,11 @@ namespace lab {
 
 namespace fs = std::filesystem;
 
+using plm_test::slurp;
+using plm_test::TempDir;
+
 inline const std::string kExperiment = PLM_BINARY_DIR "/experiment/plm-experiment";
 inline const std::string kAnalyze = PLM_BINARY_DIR "/analysis/plm-analyze";
-
-struct TempDir {
-  fs::path dir;
-  TempDir() {
-    dir = fs::temp_directory_path() / ("plm-lab-test-" + plm::schema::new_uuid());
-    fs::create_directories(dir);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  std::string file(const std::string& name) const { return (dir / name).string(); }
-  std::string write(const std::string& name, const std::string& text) const {
-    fs::create_directories(fs::path(file(name)).parent_path());
-    std::ofstream(file(name), std::ios::binary) << text;
-    return file(name);
-  }
-};
-
-inline std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 inline int lines(const std::string& s) {
   int n = 0;

@@ -3,6 +3,7 @@
 // process with its own environment and resource limits, stdout and stderr to
 // files, and polling for a condition instead of sleeping a fixed time.
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -15,6 +16,8 @@
 #include <thread>
 #include <utility>
 #include <vector>
+
+#include "temp_dir.h"
 
 extern char** environ;
 
@@ -88,6 +91,46 @@ bool poll_until(F&& done, double seconds) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return true;
+}
+
+// An X server of the test's own: Xvfb picks a free display and reports it
+// (-displayfd). No window manager: keys go to the window under the pointer.
+struct Xvfb {
+  pid_t pid = -1;
+  std::string display;
+  // Starts it with its output in `dir`; false when Xvfb is missing or fails.
+  bool start(const std::string& dir, const std::string& screen = "1024x768x24") {
+    const std::string exe = plm_test::find_in_path("Xvfb");
+    int fds[2];
+    if (exe.empty() || pipe(fds) != 0) return false;
+    pid = spawn(exe, {"-displayfd", std::to_string(fds[1]), "-screen", "0", screen, "-nolisten", "tcp"},
+                dir + "/xvfb.out", dir + "/xvfb.err");
+    close(fds[1]);
+    std::string number;
+    char c;
+    pollfd p{fds[0], POLLIN, 0};
+    // Xvfb writes the number once it accepts connections (EOF if it fails).
+    while (poll(&p, 1, 60000) > 0 && read(fds[0], &c, 1) == 1 && c != '\n') number += c;
+    close(fds[0]);
+    display = ":" + number;
+    return !number.empty();
+  }
+  // Kills the server at once, as a crashing display server goes.
+  void kill_now() {
+    if (pid <= 0) return;
+    kill(pid, SIGKILL);
+    wait_exit(pid);
+    pid = -1;
+  }
+  ~Xvfb() { kill_now(); }
+};
+
+// Options that run a child on `x`'s display only.
+inline Options on_display(const Xvfb& x) {
+  Options o;
+  o.set_env = {{"DISPLAY", x.display}};
+  o.unset_env = {"WAYLAND_DISPLAY"};
+  return o;
 }
 
 }  // namespace proc

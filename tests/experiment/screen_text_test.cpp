@@ -11,22 +11,14 @@
 #include "experiment/study_config.h"
 #include "process.h"
 #include "schema/session_db.h"
+#include "temp_dir.h"
 
 using namespace plm::experiment;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path dir = fs::temp_directory_path() / ("plm-screen-text-" + plm::schema::new_uuid());
-  TempDir() { fs::create_directories(dir); }
-  ~TempDir() { fs::remove_all(dir); }
-  std::string write(const std::string& name, const std::string& bytes) const {
-    fs::create_directories((dir / name).parent_path());
-    std::ofstream(dir / name, std::ios::binary) << bytes;
-    return (dir / name).string();
-  }
-};
+using plm_test::TempDir;
 
 }  // namespace
 

@@ -11,24 +11,14 @@
 #include <sstream>
 
 #include "schema/session_db.h"
+#include "temp_dir.h"
 
 using namespace plm::experiment;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path dir;
-  TempDir() {
-    dir = fs::temp_directory_path() / ("plm-system-check-" + plm::schema::new_uuid());
-    fs::create_directories(dir);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::permissions(dir, fs::perms::owner_all, ec);
-    fs::remove_all(dir, ec);
-  }
-};
+using plm_test::TempDir;
 
 const CheckRow* find(const std::vector<CheckRow>& rows, const std::string& name) {
   for (const auto& r : rows)

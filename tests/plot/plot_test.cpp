@@ -9,21 +9,9 @@
 #include <fstream>
 #include <sstream>
 
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#pragma GCC diagnostic ignored "-Wunused-parameter"
-#pragma GCC diagnostic ignored "-Wunused-function"
-#pragma GCC diagnostic ignored "-Wsign-compare"
-#endif
-#define STB_IMAGE_IMPLEMENTATION
-#define STB_IMAGE_STATIC
-#include <stb_image.h>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
 
 #include "plm/version.h"
+#include "png_image.h"
 #include "plot/figure.h"
 #include "plot/html.h"
 #include "plot/label_placement.h"
@@ -83,11 +71,9 @@ TEST(Figure, WritesSvgPdfAndPngWithRealText) {
   for (const char* ext : {".svg", ".pdf", ".png"}) EXPECT_GT(fs::file_size(stem + ext), 200u) << ext;
   EXPECT_EQ(f->pdf.substr(0, 5), "%PDF-");
   EXPECT_EQ(f->png.substr(1, 3), "PNG");
-  int w = 0, h = 0, n = 0;
-  unsigned char* px = stbi_load((stem + ".png").c_str(), &w, &h, &n, 3);
-  ASSERT_NE(px, nullptr);
-  stbi_image_free(px);
-  EXPECT_EQ(w, static_cast<int>(std::ceil(f->width * 2)));  // 2 pixels per point
+  const auto png = plm_test::load_png(stem + ".png");
+  ASSERT_FALSE(png.empty());
+  EXPECT_EQ(png.w, static_cast<int>(std::ceil(f->width * 2)));  // 2 pixels per point
   const auto texts = plm::testing::svg_texts(stem + ".svg");
   ASSERT_TRUE(texts.has_value()) << "not a well-formed SVG: " << stem << ".svg";
   for (const char* t : {"A scatter", "time (s)", "count", "a", "b", "c", "points"})
@@ -115,14 +101,14 @@ TEST(Figure, PdfPageShowsTheCellsWhenRasterised) {
   ASSERT_TRUE(f.ok());
   const std::string cmd = std::string("'") + PLM_PDFTOPPM + "' -png -r 72 -singlefile '" + stem + ".pdf' '" + stem + "-page'";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
-  int w = 0, h = 0, n = 0;
-  unsigned char* px = stbi_load((stem + "-page.png").c_str(), &w, &h, &n, 3);
-  ASSERT_NE(px, nullptr);
+  const auto page = plm_test::load_png(stem + "-page.png");
+  ASSERT_FALSE(page.empty());
+  const unsigned char* px = page.rgb.data();
   long viridis_dark = 0;
-  for (long i = 0; i < static_cast<long>(w) * h; ++i)
+  for (long i = 0; i < static_cast<long>(page.w) * page.h; ++i)
     viridis_dark += std::abs(px[3 * i] - 68) < 12 && std::abs(px[3 * i + 1] - 1) < 12 && std::abs(px[3 * i + 2] - 84) < 12;
-  stbi_image_free(px);
-  EXPECT_GT(static_cast<double>(viridis_dark) / (static_cast<double>(w) * h), 0.1) << "the cells are missing from the PDF";
+  EXPECT_GT(static_cast<double>(viridis_dark) / (static_cast<double>(page.w) * page.h), 0.1)
+      << "the cells are missing from the PDF";
 }
 
 TEST(MotionMapFigure, SharedScaleFixesTheColourBarAndDrawsLines) {
@@ -171,13 +157,8 @@ TEST(Labels, PlacedWithoutOverlap) {
   EXPECT_LE(edge[0].box.x1, 300.0);
 }
 
-TEST(Html, EscapeBase64AndRounding) {
+TEST(Html, EscapeAndRounding) {
   EXPECT_EQ(html_escape("<a & \"b\">'"), "&lt;a &amp; &quot;b&quot;&gt;&#39;");
-  EXPECT_EQ(base64(""), "");
-  EXPECT_EQ(base64("f"), "Zg==");
-  EXPECT_EQ(base64("fo"), "Zm8=");
-  EXPECT_EQ(base64("foo"), "Zm9v");
-  EXPECT_EQ(base64(std::string("\xff\x00\x10", 3)), "/wAQ");
   EXPECT_EQ(significant(0.893857), "0.894");
   EXPECT_EQ(significant(1234.5), "1230");
   EXPECT_EQ(significant(-0.00012345, 2), "-0.00012");

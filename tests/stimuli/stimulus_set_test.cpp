@@ -59,6 +59,7 @@ TEST(Base64, KnownAnswersOfRfc4648) {
   for (auto [plain, coded] : cases) {
     const std::string p = plain;
     EXPECT_EQ(plm::base64_encode(reinterpret_cast<const uint8_t*>(p.data()), p.size()), coded);
+    EXPECT_EQ(plm::base64_encode(std::string_view(p)), coded);
     auto back = plm::base64_decode(coded);
     ASSERT_TRUE(back) << coded;
     EXPECT_EQ(std::string(back->begin(), back->end()), p);
