@@ -10,6 +10,7 @@
 #include "experiment/experiment_app.h"
 #include "plm/version.h"
 #include "stimuli/cli_conventions.h"
+#include "stimuli/command_line.h"
 
 #if PLM_HAVE_GL && __has_include("experiment/gl/window_frontend.h")
 #include "experiment/gl/window_frontend.h"
@@ -133,6 +134,7 @@ static int run(int argc, char** argv) {
 // Last resort: an exception that escaped the validation at the boundaries is a
 // bug, but the user still gets one line and exit 1, never an abort.
 int main(int argc, char** argv) {
+  plm::cli::keep_freed_memory();
   try {
     return run(argc, argv);
   } catch (const std::exception& e) {

@@ -24,7 +24,7 @@ using generated::kMigrations;
 // A prepared statement that finalizes itself.
 class Stmt {
  public:
-  Stmt(sqlite3* db, const char* sql) : db_(db) {
+  Stmt(sqlite3* db, const char* sql) {
     rc_ = sqlite3_prepare_v2(db, sql, -1, &st_, nullptr);
   }
   ~Stmt() { sqlite3_finalize(st_); }
@@ -70,7 +70,6 @@ class Stmt {
   std::optional<int> opt_int(int c) const { return is_null(c) ? std::nullopt : std::optional<int>(int(int64(c))); }
 
  private:
-  sqlite3* db_;
   sqlite3_stmt* st_ = nullptr;
   int rc_ = SQLITE_OK;
 };

@@ -5,6 +5,10 @@
 #include <cerrno>
 #include <cstdlib>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 namespace plm::cli {
 
 std::optional<unsigned long long> parse_whole_number(const std::string& in, unsigned long long lo,
@@ -39,6 +43,13 @@ std::string closest_name(const std::string& word, const std::vector<std::string>
   for (const auto& n : names)
     if (const std::size_t d = edit_distance(word, n); d < best_d) best = n, best_d = d;
   return best;
+}
+
+void keep_freed_memory() {
+#if defined(__GLIBC__)
+  mallopt(M_TRIM_THRESHOLD, 128 << 20);
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+#endif
 }
 
 }  // namespace plm::cli

@@ -20,4 +20,11 @@ std::size_t edit_distance(const std::string& a, const std::string& b);
 // The name closest to `word` within two edits, or "" when none is.
 std::string closest_name(const std::string& word, const std::vector<std::string>& names);
 
+// Keeps memory the program frees for its own later use instead of handing it
+// back to the kernel at once (glibc's trim and mmap thresholds raised to
+// 128 MB and 32 MB). Why: each hand-back unmaps pages, and on a virtual
+// machine that flushes the other CPUs' TLBs; it was about a third of a short
+// headless session's time. Call first thing in main; a no-op off glibc.
+void keep_freed_memory();
+
 }  // namespace plm::cli

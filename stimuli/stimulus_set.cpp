@@ -237,10 +237,20 @@ std::string compute_stimulus_set_hash(const StimulusSet& set) {
     hash_string(h, w.label);
     hash_double(h, w.loop.frame_rate);
     hash_double(h, static_cast<double>(w.loop.frames.size()));
+    // The frames' doubles as little-endian bytes, one update per frame (the
+    // same bytes as hash_double on each, a few times faster).
+    std::vector<uint8_t> bytes;
     for (const Pose& p : w.loop.frames) {
-      for (int k = 0; k < 3; ++k) hash_double(h, p.root_translation[k]);
+      bytes.clear();
+      auto put = [&](double v) {
+        uint64_t bits;
+        std::memcpy(&bits, &v, 8);
+        for (int i = 0; i < 8; ++i) bytes.push_back(uint8_t(bits >> (8 * i)));
+      };
+      for (int k = 0; k < 3; ++k) put(p.root_translation[k]);
       for (const Quat& q : p.local_rotations)
-        for (int k = 0; k < 4; ++k) hash_double(h, q.coeffs()[k]);
+        for (int k = 0; k < 4; ++k) put(q.coeffs()[k]);
+      h.update(bytes.data(), bytes.size());
     }
   }
   return h.hex_digest();

@@ -4,6 +4,7 @@
 //   BM_OneCellScaleUncoordinated  the same for synthetic walkers whose joints swing on independent
 //                    phases (the worst case for the fit's phase pruning)
 //   BM_Samples       the same for 50 walkers at several N (how time grows with samples per cycle)
+//   BM_AngleCellScale  one angle cell (angles-manhattan) on 100 and 200 walkers, coordinated and not
 //   BM_ChoiceTable21 the choice method's whole table on 29 × 63 simulated trials of default21
 //                    (args: whether CV runs, starts per cell)
 //   BM_ChoiceBootstrap21  200 participant resamples of one cell (angles-manhattan)
@@ -15,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "metric/features.h"
 #include "metric/fit_table.h"
@@ -89,7 +91,8 @@ std::vector<plm::WalkerFeatures> synthetic_features(int W, int N) {
   return f;
 }
 
-void one_cell(benchmark::State& state, int W, int N, bool walking = true) {
+void one_cell(benchmark::State& state, int W, int N, bool walking = true,
+              const std::string& cell = "positions-manhattan") {
   const std::vector<plm::WalkerFeatures> f = walking ? procedural_features(W, N) : synthetic_features(W, N);
   std::vector<std::pair<int, int>> pairs;
   std::vector<double> target;
@@ -97,7 +100,7 @@ void one_cell(benchmark::State& state, int W, int N, bool walking = true) {
     for (int b = a + 1; b < W; ++b) pairs.emplace_back(a, b), target.push_back(0.2 + 0.6 * ((a * 31 + b * 17) % 97) / 97.0);
   plm::TableOptions o;
   o.samples = N;
-  o.cells = {"positions-manhattan"};
+  o.cells = {cell};
   o.cross_validate = false;
   o.bootstrap = 0;
   o.fit.starts = 1000;
@@ -113,6 +116,12 @@ void BM_OneCellScaleUncoordinated(benchmark::State& state) {
   one_cell(state, static_cast<int>(state.range(0)), 100, false);
 }
 void BM_Samples(benchmark::State& state) { one_cell(state, 50, static_cast<int>(state.range(0))); }
+// An angle cell (quaternion differences: the costliest component) on W walkers:
+// arg 1 coordinated procedural gaits, arg 0 independent joint phases (the
+// worst case; real retargeted walks lie between the two).
+void BM_AngleCellScale(benchmark::State& state) {
+  one_cell(state, static_cast<int>(state.range(0)), 100, state.range(1) != 0, "angles-manhattan");
+}
 
 // 29 participants × 63 trials of four distinct random walkers, answered by the
 // softmax of an angles-manhattan truth (forearm 1, thigh 0.6) at temperature 0.1.
@@ -219,5 +228,6 @@ BENCHMARK(BM_Table21)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_Table21WithCvAndBootstrap)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_OneCellScale)->Arg(21)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_OneCellScaleUncoordinated)->Arg(100)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_AngleCellScale)->Args({100, 1})->Args({200, 1})->Args({200, 0})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_Samples)->Arg(25)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK_MAIN();

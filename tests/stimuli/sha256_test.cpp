@@ -2,6 +2,7 @@
 // whole and fed in pieces that straddle the 64-byte blocks.
 #include "stimuli/sha256.h"
 
+#include <cstdio>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -31,6 +32,24 @@ TEST(Sha256, PiecesGiveTheSameDigestAsTheWhole) {
     for (size_t p = 0; p < text.size(); p += piece) h.update(text.substr(p, piece));
     EXPECT_EQ(h.hex_digest(), digest(text)) << "pieces of " << piece;
   }
+}
+
+// The CPU's SHA instructions (where it has them) and the portable code give
+// the same digests for every length around the block and padding edges.
+TEST(Sha256, HardwareAndPortableCodeAgree) {
+  std::string text;
+  uint32_t x = 12345;
+  for (int i = 0; i < 5000; ++i) text += char((x = x * 1103515245u + 12345u) >> 24);
+  for (size_t n : {0u, 1u, 55u, 56u, 63u, 64u, 65u, 119u, 120u, 127u, 128u, 129u, 1000u, 4096u, 5000u}) {
+    Sha256 fast, portable(Sha256::Implementation::portable);
+    fast.update(text.data(), n);
+    portable.update(text.data(), n);
+    EXPECT_EQ(fast.hex_digest(), portable.hex_digest()) << n << " bytes";
+  }
+  Sha256 portable(Sha256::Implementation::portable);
+  portable.update("abc");
+  EXPECT_EQ(portable.hex_digest(), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  std::printf("SHA instructions %s on this CPU\n", Sha256::hardware_available() ? "used" : "not available");
 }
 
 }  // namespace
