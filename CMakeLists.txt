@@ -75,7 +75,7 @@ target_include_directories(plm_version INTERFACE $<BUILD_INTERFACE:${CMAKE_BINAR
 
 # One library per top-level folder; headers sit beside sources and are
 # included as "stimuli/clip.h", "metric/metric.h", ...
-foreach(dir stimuli plot schema metric analysis experiment)
+foreach(dir stimuli plot schema metric analysis experiment serve)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

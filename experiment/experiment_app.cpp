@@ -61,14 +61,6 @@ Result<std::string> move_aside(const std::string& path) {
   return target;
 }
 
-double last_time(const std::vector<schema::AttemptRecord>& a, const std::vector<schema::EventRecord>& e) {
-  double t = 0;
-  for (const auto& x : a)
-    if (x.onset_s) t = std::max(t, *x.onset_s + x.second_click_s.value_or(0));
-  for (const auto& x : e) t = std::max(t, x.t_s);
-  return t;
-}
-
 // Who answers in this run, as recorded per attempt (attempt.responder).
 std::string responder_of(bool replay, bool simulated) {
   return replay ? "replay" : simulated ? "simulated" : "person";
@@ -428,7 +420,7 @@ Status resume_session(const ExperimentOptions& o, const StimulusSet& set, const 
   if (!ev) return ev.error();
   if (info.status == schema::SessionStatus::running) {
     // We hold the lock, so nobody runs it now: the previous run died without ending it.
-    double t = last_time(*att, *ev);
+    double t = recorded_clock_end(*att, *ev);
     d->append_event({t, schema::utc_now_iso8601(), "crashed", "found running at start; marked crashed"});
     d->set_status(schema::SessionStatus::crashed, "");
     info.status = schema::SessionStatus::crashed;
@@ -464,7 +456,7 @@ Status resume_session(const ExperimentOptions& o, const StimulusSet& set, const 
                                              "then leaves the session out unless --include-mixed)"};
   p.config = *c;  // the session continues under its own configuration
   p.plan = *plan;
-  p.start_s = last_time(*att, *ev) + 1.0;
+  p.start_s = recorded_clock_end(*att, *ev) + 1.0;
   if (auto e = make_observer(observer_config, set, info.seed, p.observer)) return *e;
   if (auto mix = responder_mix(info, responder); !mix.empty())
     d->append_event({p.start_s, schema::utc_now_iso8601(), "mixed_responders", "resumed by " + responder + " (--mix-responders)"});

@@ -63,6 +63,8 @@ Result<StudyConfig> study_config_from_json(const nlohmann::json& j, const std::s
   f.integer("window_height", c.window_height, 64, 16384);
   f.integer("break_every_trials", c.break_every_trials, 0, 100000);
   f.number("end_screen_s", c.end_screen_s, 0, 86400);
+  // The online settings, read by plm-serve (serve/online_config.h): one study file for lab and browser.
+  f.ignore("online");
   if (auto e = f.finish()) return *e;
   return c;
 }

@@ -34,6 +34,15 @@ bool is_message_screen(ScreenKind k) {
          k == ScreenKind::break_screen;
 }
 
+double recorded_clock_end(const std::vector<schema::AttemptRecord>& attempts,
+                          const std::vector<schema::EventRecord>& events) {
+  double t = 0;
+  for (const auto& x : attempts)
+    if (x.onset_s) t = std::max(t, *x.onset_s + x.second_click_s.value_or(0));
+  for (const auto& x : events) t = std::max(t, x.t_s);
+  return t;
+}
+
 ResumePoint resume_point(const std::vector<schema::AttemptRecord>& recorded) {
   ResumePoint r;
   // Trial numbers are 1-based per kind; the next trial is one past the last

@@ -87,6 +87,10 @@ struct ResumePoint {
 
 // The resume point after the recorded attempts of a session.
 ResumePoint resume_point(const std::vector<schema::AttemptRecord>& recorded);
+// The session clock where a record stops (s): the latest onset + response or
+// event time. A resumed session's clock continues from just after it.
+double recorded_clock_end(const std::vector<schema::AttemptRecord>& attempts,
+                          const std::vector<schema::EventRecord>& events);
 
 class TrialScheduler {
  public:

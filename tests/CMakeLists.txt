@@ -30,7 +30,7 @@ function(plm_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "PLM_BIN_DIR=${CMAKE_BINARY_DIR}")
 endfunction()
 
-foreach(dir stimuli plot schema metric analysis experiment tools e2e)
+foreach(dir stimuli plot schema metric analysis experiment tools e2e serve)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
