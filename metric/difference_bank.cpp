@@ -1,10 +1,12 @@
 #include "metric/difference_bank.h"
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "metric/components.h"
+#include "metric/float_kernels.h"
 #include "stimuli/parallel.h"
 #include "metric/shaping.h"
 
@@ -34,44 +36,66 @@ DifferenceBank::DifferenceBank(const std::vector<WalkerFeatures>& walkers, std::
   if (walkers_.empty()) return;
   samples_ = walkers_[0].samples;
   joints_ = samples_ > 0 ? static_cast<int>(walkers_[0].rotations[0].size()) : 0;
-  if (!store) {
-    if (component_ == Component::angles) return;
+  const int n = samples_;
+  // Samples twice over (sample i + φ of b is contiguous for every φ) and a
+  // chunk of padding, so the kernels read whole chunks from any start.
+  axis_ = 2 * static_cast<size_t>(n) + kernels::kLanes;
+  if (component_ == Component::angles) {
+    rotations_.resize(walkers_.size());
+    for (size_t w = 0; w < walkers_.size(); ++w) {
+      std::vector<double>& out = rotations_[w];
+      out.assign(static_cast<size_t>(joints_) * 4 * axis_, 0.0);
+      for (int k = 0; k < joints_; ++k)
+        for (int i = 0; i < 2 * n; ++i) {
+          const Quat& q = walkers_[w].rotations[i % n][k];
+          const double c[4] = {q.w(), q.x(), q.y(), q.z()};
+          for (int e = 0; e < 4; ++e) out[(static_cast<size_t>(k) * 4 + e) * axis_ + i] = c[e];
+        }
+    }
+  } else {
     points_.resize(walkers_.size());
-    const int n = samples_;
     for (size_t w = 0; w < walkers_.size(); ++w) {
       const auto& pts = component_ == Component::positions ? walkers_[w].positions : walkers_[w].velocities;
       std::vector<float>& out = points_[w];
-      out.resize(static_cast<size_t>(joints_) * 3 * 2 * n);
+      out.assign(static_cast<size_t>(joints_) * 3 * axis_, 0.0f);
       for (int k = 0; k < joints_; ++k)
         for (int c = 0; c < 3; ++c)
           for (int i = 0; i < 2 * n; ++i)
-            out[(static_cast<size_t>(k) * 3 + c) * 2 * n + i] = static_cast<float>(pts[i % n][k][c]);
+            out[(static_cast<size_t>(k) * 3 + c) * axis_ + i] = static_cast<float>(pts[i % n][k][c]);
     }
-    return;
   }
-  const size_t block = static_cast<size_t>(samples_) * samples_ * joints_;
+  if (!store) return;
+  // Stored: x[pair][φ][k][i] for the outer searches' repeated tables.
+  const size_t block = static_cast<size_t>(n) * n * joints_;
   x_.resize(block * pairs_.size());
   parallel_for(pair_count(), threads_, [&](int p, int) {
-    std::vector<double> x;
-    raw_block(p, x);
+    std::vector<float> d(static_cast<size_t>(n) + kernels::kLanes);
     float* dst = x_.data() + block * p;
-    for (size_t e = 0; e < block; ++e) dst[e] = static_cast<float>(x[e]);
+    for (int phi = 0; phi < n; ++phi)
+      for (int k = 0; k < joints_; ++k) {
+        differences_at_phase(p, k, phi, d.data());
+        std::copy(d.begin(), d.begin() + n, dst + (static_cast<size_t>(phi) * joints_ + k) * n);
+      }
   });
 }
 
-void DifferenceBank::raw_block(int pair, std::vector<double>& x) const {
-  const int n = samples_, J = joints_;
-  x.assign(static_cast<size_t>(n) * n * J, 0.0);
-  const WalkerFeatures& a = walkers_[pairs_[pair].first];
-  const WalkerFeatures& b = walkers_[pairs_[pair].second];
-  std::vector<double> d(J);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      joint_differences(component_, a, i, b, j, d.data());
-      // Sample j of b is matched to sample i of a at phase φ = j − i (mod N).
-      const int phi = ((j - i) % n + n) % n;
-      for (int k = 0; k < J; ++k) x[(static_cast<size_t>(phi) * J + k) * n + i] = d[k];
-    }
+void DifferenceBank::differences_at_phase(int pair, int k, int phi, float* d) const {
+  const int n = samples_;
+  if (component_ == Component::angles) {
+    const double* a = rotations_[pairs_[pair].first].data() + 4 * static_cast<size_t>(k) * axis_;
+    const double* b = rotations_[pairs_[pair].second].data() + 4 * static_cast<size_t>(k) * axis_ + phi;
+    // θ of kLanes samples at a time (the tail chunk reads the padding).
+    for (int i = 0; i < n; i += kernels::kLanes)
+      Eigen::Map<kernels::Chunk>(d + i) =
+          kernels::rotation_angles_squared(a + i, b + i, static_cast<int>(axis_)).sqrt().cast<float>();
+    return;
+  }
+  using Map = Eigen::Map<const Eigen::ArrayXf>;
+  const float* a = points_[pairs_[pair].first].data() + 3 * static_cast<size_t>(k) * axis_;
+  const float* b = points_[pairs_[pair].second].data() + 3 * static_cast<size_t>(k) * axis_ + phi;
+  Eigen::Map<Eigen::ArrayXf>(d, n) = ((Map(a, n) - Map(b, n)).square() + (Map(a + axis_, n) - Map(b + axis_, n)).square() +
+                                      (Map(a + 2 * axis_, n) - Map(b + 2 * axis_, n)).square())
+                                         .sqrt();
 }
 
 namespace {
@@ -105,30 +129,22 @@ std::vector<std::vector<int>> groups_of_joints(const WeightGroups& groups, int j
 
 }  // namespace
 
-std::vector<PhaseGroupTable> DifferenceBank::tables_from_points(const std::vector<ShapeSpec>& shapes,
-                                                                const std::vector<std::vector<int>>& phases) const {
+std::vector<PhaseGroupTable> DifferenceBank::tables_from_features(const std::vector<ShapeSpec>& shapes,
+                                                                  const std::vector<std::vector<int>>& phases) const {
   const int n = samples_, J = joints_, G = groups_.group_count(), S = static_cast<int>(shapes.size());
   const int K = phases.empty() ? n : static_cast<int>(phases[0].size());
   std::vector<PhaseGroupTable> out(S, zero_table(pair_count(), K, G));
   const auto groups_of = groups_of_joints(groups_, J);
-  const size_t axis = 2 * static_cast<size_t>(n);
-  using Map = Eigen::Map<const Eigen::ArrayXf>;
   parallel_for(pair_count(), threads_, [&](int p, int) {
-    const float* A = points_[pairs_[p].first].data();
-    const float* B = points_[pairs_[p].second].data();
-    Eigen::ArrayXf d(n), u(n);
+    std::vector<float> d(static_cast<size_t>(n) + kernels::kLanes);
+    Eigen::ArrayXf u(n);
     for (int q = 0; q < K; ++q) {
       const int phi = phases.empty() ? q : phases[p][q];
       for (int k = 0; k < J; ++k) {
         if (groups_of[k].empty()) continue;
-        // |a_k(i) − b_k(i + φ)| for all samples i at once.
-        const float* a = A + 3 * k * axis;
-        const float* b = B + 3 * k * axis + phi;
-        d = ((Map(a, n) - Map(b, n)).square() + (Map(a + axis, n) - Map(b + axis, n)).square() +
-             (Map(a + 2 * axis, n) - Map(b + 2 * axis, n)).square())
-                .sqrt();
+        differences_at_phase(p, k, phi, d.data());
         for (int s = 0; s < S; ++s) {
-          u = d;
+          u = Eigen::Map<const Eigen::ArrayXf>(d.data(), n);
           shape_in_place(u, shapes[s]);
           const double mean = static_cast<double>(u.sum()) / n;
           double* row = out[s].values.data() + (static_cast<size_t>(p) * K + q) * G;
@@ -142,35 +158,25 @@ std::vector<PhaseGroupTable> DifferenceBank::tables_from_points(const std::vecto
 
 std::vector<PhaseGroupTable> DifferenceBank::tables(const std::vector<ShapeSpec>& shapes,
                                                     const std::vector<std::vector<int>>& phases) const {
-  if (!points_.empty()) return tables_from_points(shapes, phases);
+  if (!stored()) return tables_from_features(shapes, phases);
   const int n = samples_, J = joints_, G = groups_.group_count(), S = static_cast<int>(shapes.size());
   const int K = phases.empty() ? n : static_cast<int>(phases[0].size());
   std::vector<PhaseGroupTable> out(S, zero_table(pair_count(), K, G));
   const auto groups_of = groups_of_joints(groups_, J);
   const size_t block = static_cast<size_t>(n) * n * J;
   parallel_for(pair_count(), threads_, [&](int p, int) {
-    std::vector<double> raw;
     Eigen::ArrayXf u(n);
-    if (!stored()) raw_block(p, raw);
     for (int q = 0; q < K; ++q) {
       const int phi = phases.empty() ? q : phases[p][q];
       for (int k = 0; k < J; ++k) {
         if (groups_of[k].empty()) continue;
+        // u = F(x / scale) over the stored samples of (φ, k).
         const size_t off = (static_cast<size_t>(phi) * J + k) * n;
         for (int s = 0; s < S; ++s) {
-          const ShapeSpec& sh = shapes[s];
-          double sum = 0.0;
-          if (stored()) {
-            // Vectorised float path: u = F(x / scale).
-            Eigen::Map<const Eigen::ArrayXf> x(x_.data() + block * p + off, n);
-            u = x;
-            shape_in_place(u, sh);
-            sum = u.sum();
-          } else {
-            for (int i = 0; i < n; ++i) sum += shape(sh.shaping, raw[off + i], sh.n, sh.scale);
-          }
+          u = Eigen::Map<const Eigen::ArrayXf>(x_.data() + block * p + off, n);
+          shape_in_place(u, shapes[s]);
           double* row = out[s].values.data() + (static_cast<size_t>(p) * K + q) * G;
-          for (int g : groups_of[k]) row[g] += sum / n;
+          for (int g : groups_of[k]) row[g] += static_cast<double>(u.sum()) / n;
         }
       }
     }

@@ -50,11 +50,14 @@ class DifferenceBank {
   bool stored() const { return !x_.empty(); }
 
  private:
-  void raw_block(int pair, std::vector<double>& x) const;  // [φ][k][i] differences of one pair
-  // Positions and velocities without stored x: distances straight from the
-  // points, phase by phase, vectorised over samples.
-  std::vector<PhaseGroupTable> tables_from_points(const std::vector<ShapeSpec>& shapes,
-                                                  const std::vector<std::vector<int>>& phases) const;
+  // Without stored x: the differences straight from the packed features,
+  // phase by phase, vectorised over samples (float).
+  std::vector<PhaseGroupTable> tables_from_features(const std::vector<ShapeSpec>& shapes,
+                                                    const std::vector<std::vector<int>>& phases) const;
+  // x_k(a_i, b_{i+φ}) of one pair for every sample i: distances (m, m/s) or
+  // angles (rad), from points_ or rotations_. `d` holds at least
+  // samples + kernels::kLanes floats.
+  void differences_at_phase(int pair, int k, int phi, float* d) const;
 
   const std::vector<WalkerFeatures>& walkers_;
   std::vector<std::pair<int, int>> pairs_;
@@ -67,6 +70,11 @@ class DifferenceBank {
   // Per walker, the component's points as float [k][xyz][2N]: samples twice
   // over, so sample i + φ of b is contiguous for every phase φ.
   std::vector<std::vector<float>> points_;
+  // Per walker, the rotations as [k][wxyz][axis_] (2N samples and kLanes of
+  // zero padding): the angle kernel reads kLanes samples at a time. Double:
+  // near-equal quaternions rounded to float would lose angles of a few µrad.
+  std::vector<std::vector<double>> rotations_;
+  size_t axis_ = 0;
 };
 
 }  // namespace plm

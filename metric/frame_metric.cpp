@@ -7,21 +7,17 @@
 #include <type_traits>
 
 #include "metric/components.h"
+#include "metric/float_kernels.h"
 #include "stimuli/parallel.h"
 
 namespace plm {
 namespace {
 
-// The kernels work on chunks of kLanes joints held in fixed-size Eigen arrays:
-// Eigen evaluates them with SSE2 packets, sqrt (rsqrt and a Newton step) and
-// pow included, which plain loops do not get without -fno-math-errno. Eigen
-// 3.4 does not vectorise select(), so the kernels are branch-free arithmetic.
-// Every component gives x² per joint, which the shaping turns into F(x/s).
-constexpr int kLanes = FrameFeatures::kLanes;
-using Chunk = Eigen::Array<float, kLanes, 1>;
-using ChunkMap = Eigen::Map<const Chunk>;
-
-inline Chunk load(const float* p) { return ChunkMap(p); }
+// Chunks of joints and the rotation-angle kernel: metric/float_kernels.h.
+using kernels::Chunk;
+using kernels::load;
+using kernels::rotation_angles_squared;
+constexpr int kLanes = kernels::kLanes;
 
 // |a_k − b_k|² of one chunk of joints; rows of 3·stride floats (x, y, z).
 inline Chunk offset_squared(const float* a, const float* b, int stride) {
@@ -29,36 +25,6 @@ inline Chunk offset_squared(const float* a, const float* b, int stride) {
   const Chunk dy = load(a + stride) - load(b + stride);
   const Chunk dz = load(a + 2 * stride) - load(b + 2 * stride);
   return dx.square() + dy.square() + dz.square();
-}
-
-// atan(√u)/√u for u in [0, 1]: a degree-7 polynomial in u fitted for
-// relative error (1.0e-7 in exact arithmetic, 1.9e-7 evaluated in float),
-// evaluated by Estrin's scheme (a short dependency chain: the kernel is
-// bound by latency more than by arithmetic).
-inline Chunk atan_ratio(const Chunk& u) {
-  const Chunk u2 = u.square(), u4 = u2.square();
-  const Chunk p01 = 9.9999990099e-01f + u * -3.3331990740e-01f;
-  const Chunk p23 = 1.9969723797e-01f + u * -1.4019480301e-01f;
-  const Chunk p45 = 9.9142910744e-02f + u * -5.9486367223e-02f;
-  const Chunk p67 = 2.4252384146e-02f + u * -4.6932705784e-03f;
-  return (p01 + u2 * p23) + u4 * (p45 + u2 * p67);
-}
-
-// θ_k² for θ_k the rotation angle of a_k⁻¹ b_k in [0, π] (angle_between);
-// rows of 4·stride floats (w, x, y, z), unit quaternions. With d∓ = |a ∓ b|²,
-// min(d−, d+) = 4 sin²(θ/4) and max(d−, d+) = 4 cos²(θ/4) (the smaller one is
-// the shorter way round, as |w| is in angle_between), so u = min / max =
-// tan²(θ/4) in [0, 1] and θ² = 16·u·(atan(√u)/√u)². The differences of nearly
-// equal quaternions are exact in float, so this is exact near θ = 0 as
-// angle_between's atan2 is, with no square root and no branch.
-inline Chunk rotation_angles_squared(const float* a, const float* b, int stride) {
-  const Chunk aw = load(a), ax = load(a + stride), ay = load(a + 2 * stride), az = load(a + 3 * stride);
-  const Chunk bw = load(b), bx = load(b + stride), by = load(b + 2 * stride), bz = load(b + 3 * stride);
-  const Chunk dm = ((aw - bw).square() + (ax - bx).square()) + ((ay - by).square() + (az - bz).square());
-  const Chunk dp = ((aw + bw).square() + (ax + bx).square()) + ((ay + by).square() + (az + bz).square());
-  // The floor only keeps a zero quaternion finite (u = 0).
-  const Chunk u = dm.min(dp) / dm.max(dp).max(1e-30f);
-  return 16.0f * u * atan_ratio(u).square();
 }
 
 // F applied to x given as x² (every component: squared offsets, squared

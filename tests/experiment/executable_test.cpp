@@ -673,6 +673,10 @@ TEST(PlmExperimentSessions, KilledSessionFileAloneHoldsItsCommittedAttempts) {
                                        observer(t, 0.1, 5), "--realtime", "--time-scale", "20"},
                                 t.file("k.out"), t.file("k.err"));
   ASSERT_TRUE(proc::poll_until([&] { return attempts_in(db) >= 5; }, 120)) << slurp(t.file("k.err"));
+  // The poll is a reader, and a reader's snapshot can hold back the writer's
+  // checkpoint of the attempt committed meanwhile; the next attempts'
+  // checkpoints, with no reader about, copy everything (a lab copies a file at rest).
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
   kill(pid, SIGKILL);
   EXPECT_EQ(proc::wait_exit(pid), 128 + SIGKILL);
   ASSERT_TRUE(fs::exists(db + "-wal"));
