@@ -95,13 +95,14 @@ Result<FrameIndex> FrameIndex::build(FrameMetric metric, FrameFeatures database,
   for (const FrameTerm& t : ev.terms()) {
     if (t.shaping != Shaping::squared && t.shaping != Shaping::manhattan) continue;
     const bool squared = t.shaping == Shaping::squared;
+    const double scale = t.scale;
     Bound& b = squared ? sq : man;
     const int comp = t.component == Component::angles ? 0 : t.component == Component::positions ? 1 : 2;
     for (int k = 0; k < ev.joints(); ++k) {
       const double w = t.joint_weights[k];
       if (w <= 0) continue;
       if (comp == 0) {
-        const double c = squared ? std::sqrt(2 * w) / t.scale : std::sqrt(2.0) * w / t.scale;
+        const double c = squared ? std::sqrt(2 * w) / scale : std::sqrt(2.0) * w / scale;
         for (int x = 0; x < 4; ++x)
           for (int y = x; y < 4; ++y) {
             b.component.push_back(0);
@@ -111,7 +112,7 @@ Result<FrameIndex> FrameIndex::build(FrameMetric metric, FrameFeatures database,
           }
         continue;
       }
-      const double c = squared ? std::sqrt(w) / t.scale : w / t.scale;
+      const double c = squared ? std::sqrt(w) / scale : w / scale;
       for (int axis = 0; axis < 3; ++axis) {
         b.component.push_back(comp);
         b.offset.push_back(axis * stride + k);
@@ -270,28 +271,33 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
     if (single) return g * g > T;
     return contribution(b0.squared, g * g, eta[0]) * (1 - kSlack) > top.tau();
   };
+  // Block buffers as Eigen arrays (no heap): the sums of squares and the
+  // bounds' square roots vectorise, which scalar std::sqrt does not.
+  using BlockArray = Eigen::Array<float, Eigen::Dynamic, 1, Eigen::ColMajor, kBlock, 1>;
   float L[kBlock];
-  double lbs[kBlock];
+  float lbs[kBlock];
   auto visit = [&](int f0, int n) {
     st.bounded += n;
+    Eigen::Map<BlockArray> lb(lbs, n);
     for (int b = 0; b < B; ++b) {
       const Bound& bd = bounds_[b];
-      float* acc = b == 0 ? L : nullptr;
       float tmp[kBlock];
-      if (!acc) acc = tmp;
-      std::fill_n(acc, n, 0.0f);
-      for (int d = 0; d < bd.dims; ++d) {
-        const float* y = bd.y.data() + static_cast<size_t>(d) * N + f0;
-        const float c = yq[b][d];
-        for (int f = 0; f < n; ++f) acc[f] += (y[f] - c) * (y[f] - c);
+      Eigen::Map<BlockArray> acc(b == 0 ? L : tmp, n);
+      const float rqb = rq[b];
+      acc = (Eigen::Map<const BlockArray>(bd.residual.data() + f0, n) - rqb).square();
+      for (int d = 0; d < bd.dims; ++d)
+        acc += (Eigen::Map<const BlockArray>(bd.y.data() + static_cast<size_t>(d) * N + f0, n) - yq[b][d]).square();
+      if (!single) {
+        // contribution() for the whole block, in float: its rounding (1e-7)
+        // is far inside the slack.
+        const BlockArray s = (acc.sqrt() * static_cast<float>(1 - kSlack) - static_cast<float>(eta[b])).max(0.0f);
+        if (b == 0) lb = bd.squared ? BlockArray(s.square()) : s;
+        else lb += bd.squared ? BlockArray(s.square()) : s;
       }
-      const float* r = bd.residual.data() + f0;
-      for (int f = 0; f < n; ++f) acc[f] += (r[f] - rq[b]) * (r[f] - rq[b]);
-      if (!single)
-        for (int f = 0; f < n; ++f) lbs[f] = (b == 0 ? 0.0 : lbs[f]) + contribution(bd.squared, acc[f], eta[b]);
     }
+    const double tau = top.tau();
     int keep = 0;
-    for (int f = 0; f < n; ++f) keep += !(single ? L[f] > T : lbs[f] * (1 - kSlack) > top.tau());
+    for (int f = 0; f < n; ++f) keep += !(single ? L[f] > T : lbs[f] * (1 - kSlack) > tau);
     if (2 * keep > n) {
       // Most of the block survives: one batched call is cheaper, and
       // offering frames the bounds rule out changes nothing.

@@ -8,6 +8,7 @@
 
 #include "metric/components.h"
 #include "metric/float_kernels.h"
+#include "metric/float_kernels_avx2.h"
 #include "stimuli/parallel.h"
 
 namespace plm {
@@ -72,7 +73,26 @@ struct RowKernel {
 };
 }  // namespace
 
-Result<FrameMetric> FrameMetric::create(int joints, std::vector<FrameTerm> terms) {
+// The AVX2 row kernel of a term, or nullptr (no AVX2 build or CPU, power shaping).
+template <class K>
+using RowOf = void (*)(const K&, const float* a, const float* b, size_t b_step, int count, float* out);
+
+template <class K>
+static RowOf<K> avx2_row_kernel([[maybe_unused]] Component c, [[maybe_unused]] Shaping s) {
+#ifdef PLM_HAVE_AVX2_KERNELS
+  if (!kernels::avx2_available()) return nullptr;
+  const bool angles = c == Component::angles;
+  switch (s) {
+    case Shaping::squared: return angles ? &kernels::avx2_row<true, Shaping::squared, K> : &kernels::avx2_row<false, Shaping::squared, K>;
+    case Shaping::manhattan: return angles ? &kernels::avx2_row<true, Shaping::manhattan, K> : &kernels::avx2_row<false, Shaping::manhattan, K>;
+    case Shaping::sigmoid: return angles ? &kernels::avx2_row<true, Shaping::sigmoid, K> : &kernels::avx2_row<false, Shaping::sigmoid, K>;
+    case Shaping::power: return nullptr;
+  }
+#endif
+  return nullptr;
+}
+
+Result<FrameMetric> FrameMetric::create(int joints, std::vector<FrameTerm> terms, FrameKernels choice) {
   if (joints < 0) return InputError{"", "", "a metric needs a joint count >= 0"};
   FrameMetric m;
   m.joints_ = joints;
@@ -123,6 +143,8 @@ Result<FrameMetric> FrameMetric::create(int joints, std::vector<FrameTerm> terms
       case Component::positions: k.row = pick(std::integral_constant<Component, Component::positions>{}); break;
       case Component::velocities: k.row = pick(std::integral_constant<Component, Component::velocities>{}); break;
     }
+    if (choice == FrameKernels::automatic)
+      if (RowFn fast = avx2_row_kernel<Kernel>(term.component, term.shaping)) k.row = fast, k.avx2 = true;
     m.kernels_.push_back(std::move(k));
   }
   for (int j = 0; j < joints; ++j)
@@ -136,7 +158,7 @@ Result<FrameMetric> FrameMetric::create(int joints, std::vector<FrameTerm> terms
       for (int j : m.weighted_) w.push_back(t.joint_weights[j]);
       t.joint_weights = std::move(w);
     }
-    auto c = create(static_cast<int>(m.weighted_.size()), std::move(on_weighted));
+    auto c = create(static_cast<int>(m.weighted_.size()), std::move(on_weighted), choice);
     if (!c) return c.error();
     m.compact_ = std::make_shared<const FrameMetric>(std::move(*c));
   }
@@ -144,7 +166,11 @@ Result<FrameMetric> FrameMetric::create(int joints, std::vector<FrameTerm> terms
   return m;
 }
 
-Result<FrameMetric> FrameMetric::from_metric(const Metric& metric) {
+bool FrameMetric::uses_avx2() const {
+  return std::any_of(kernels_.begin(), kernels_.end(), [](const Kernel& k) { return k.avx2; });
+}
+
+Result<FrameMetric> FrameMetric::from_metric(const Metric& metric, FrameKernels choice) {
   const int J = static_cast<int>(metric.joint_names().size());
   for (int g = 0; g < metric.groups.group_count(); ++g)
     for (int k : metric.groups.joints[g])
@@ -153,7 +179,7 @@ Result<FrameMetric> FrameMetric::from_metric(const Metric& metric) {
   std::vector<FrameTerm> terms;
   for (const MetricTerm& t : metric.terms)
     terms.push_back({t.component, t.shaping, t.n, t.scale, joint_weights(t, metric.groups, J)});
-  return create(J, std::move(terms));
+  return create(J, std::move(terms), choice);
 }
 
 std::string FrameMetric::mismatch(const FrameFeatures& f) const {

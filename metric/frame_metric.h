@@ -6,7 +6,8 @@
 //
 // d(a_i, b_j) = Σ_terms Σ_k c_k F(x_k / s), the same sum as Metric's
 // (docs/definitions.md), with c_k the term's weight on joint k (the sum of its
-// groups' weights), evaluated in float with SSE2 (Eigen packets). Against the
+// groups' weights), evaluated in float: AVX2 with FMA where the CPU has both
+// (picked at run time; power shaping excepted), else SSE2 (Eigen packets). Against the
 // double evaluation the relative error is below 1e-6 on random frames and on
 // walkers (tests/metric/frame_metric_test.cpp checks 1e-5); for nearly equal
 // frames each per-joint difference carries the float rounding of its inputs,
@@ -42,16 +43,23 @@ struct ClipMatch {
   int phase = 0;          // sample i of a is matched to sample (i + phase) mod N of b
 };
 
+// Which instruction set the kernels use: the fastest the CPU has, or SSE2
+// (every x86-64 CPU; what the AVX2 kernels are tested against).
+enum class FrameKernels { automatic, sse2 };
+
 class FrameMetric {
  public:
   FrameMetric() = default;  // 0 joints, no terms
 
   // Errors: joints < 0, a weight list of another length, a negative or
   // non-finite weight, scale <= 0, n <= 0 for power.
-  static Result<FrameMetric> create(int joints, std::vector<FrameTerm> terms);
+  static Result<FrameMetric> create(int joints, std::vector<FrameTerm> terms,
+                                    FrameKernels kernels = FrameKernels::automatic);
   // The terms of a fitted metric (its groups turned into joint weights), on
   // the metric's skeleton (Metric::joint_names()).
-  static Result<FrameMetric> from_metric(const Metric& metric);
+  static Result<FrameMetric> from_metric(const Metric& metric, FrameKernels kernels = FrameKernels::automatic);
+  // True when some term runs on the AVX2 kernels.
+  bool uses_avx2() const;
 
   int joints() const { return joints_; }
   const std::vector<FrameTerm>& terms() const { return terms_; }
@@ -94,6 +102,7 @@ class FrameMetric {
     float param = 1.0f;          // 1/s (sigmoid), n/2 (power on positions/velocities), n (power on angles)
     int stride = 0;
     RowFn row = nullptr;
+    bool avx2 = false;
   };
   friend class FrameIndex;
   void accumulate(const FrameFeatures& a, int i, const FrameFeatures& b, int begin, int end, float* out) const;

@@ -26,16 +26,17 @@ plm::MetricTerm term(Component c, Shaping s) {
   return {c, s, s == Shaping::power ? 1.7 : 1.0, c == Component::velocities ? 1.3 : 0.8, plm::testing::ramp_weights()};
 }
 
-plm::FrameMetric compile(const plm::Metric& m) {
-  auto fm = plm::FrameMetric::from_metric(m);
+plm::FrameMetric compile(const plm::Metric& m, plm::FrameKernels kernels = plm::FrameKernels::automatic) {
+  auto fm = plm::FrameMetric::from_metric(m, kernels);
   EXPECT_TRUE(fm.ok()) << fm.error().to_string();
   return *fm;
 }
 
 // Largest |float − double| / double over the given pairs.
 double max_relative_error(const plm::Metric& m, const plm::WalkerFeatures& a, const plm::WalkerFeatures& b,
-                          const std::vector<std::pair<int, int>>& pairs) {
-  const plm::FrameMetric fm = compile(m);
+                          const std::vector<std::pair<int, int>>& pairs,
+                          plm::FrameKernels kernels = plm::FrameKernels::automatic) {
+  const plm::FrameMetric fm = compile(m, kernels);
   const plm::FrameFeatures fa = plm::pack_features(a), fb = plm::pack_features(b);
   double worst = 0;
   for (auto [i, j] : pairs) {
@@ -53,14 +54,47 @@ std::vector<std::pair<int, int>> random_pairs(int n, int count, uint64_t seed) {
   return p;
 }
 
+// Both kernel sets: the CPU's fastest (AVX2 with FMA here) and the portable SSE2 one.
 TEST(FrameMetric, MatchesTheDoubleEvaluationOnRandomFrames) {
   const plm::WalkerFeatures a = plm::testing::random_features(64, 21, 1), b = plm::testing::random_features(64, 21, 2);
   const auto pairs = random_pairs(64, 300, 9);
-  for (Component c : kComponents)
-    for (Shaping s : kShapings) {
-      const double e = max_relative_error(plm::testing::metric_of({term(c, s)}), a, b, pairs);
-      EXPECT_LT(e, 1e-5) << to_string(c) << " " << to_string(s);
-    }
+  for (plm::FrameKernels k : {plm::FrameKernels::automatic, plm::FrameKernels::sse2})
+    for (Component c : kComponents)
+      for (Shaping s : kShapings) {
+        const double e = max_relative_error(plm::testing::metric_of({term(c, s)}), a, b, pairs, k);
+        EXPECT_LT(e, 1e-5) << to_string(c) << " " << to_string(s) << (k == plm::FrameKernels::sse2 ? " sse2" : "");
+      }
+}
+
+TEST(FrameMetric, AvxKernelsRunWhereTheCpuHasThemExceptForPower) {
+#if defined(__x86_64__)
+  const bool cpu = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+  const bool cpu = false;
+#endif
+  for (Component c : kComponents) {
+    const plm::Metric m = plm::testing::metric_of({term(c, Shaping::sigmoid)});
+    EXPECT_EQ(compile(m).uses_avx2(), cpu) << to_string(c);
+    EXPECT_FALSE(compile(m, plm::FrameKernels::sse2).uses_avx2()) << to_string(c);
+    EXPECT_FALSE(compile(plm::testing::metric_of({term(c, Shaping::power)})).uses_avx2()) << to_string(c);
+  }
+  if (!cpu) GTEST_SKIP() << "this CPU has no AVX2 with FMA: only the SSE2 kernels were checked";
+}
+
+// The two kernel sets agree pair by pair on walkers, all three components
+// in one metric (another summation order and FMA rounding: float digits only).
+TEST(FrameMetric, AvxAndSseKernelsAgreeOnWalkers) {
+  const auto walkers = plm::testing::procedural_walkers(2);
+  const plm::Metric m = plm::testing::metric_of(
+      {term(Component::angles, Shaping::sigmoid), term(Component::positions, Shaping::squared),
+       term(Component::velocities, Shaping::manhattan)});
+  const plm::FrameFeatures a = plm::pack_features(m.prepare(walkers[0])), b = plm::pack_features(m.prepare(walkers[1]));
+  const auto fast = compile(m).motion_map(a, b), portable = compile(m, plm::FrameKernels::sse2).motion_map(a, b);
+  ASSERT_TRUE(fast.ok() && portable.ok());
+  double worst = 0;
+  for (size_t q = 0; q < fast->size(); ++q)
+    worst = std::max(worst, std::abs(double((*fast)[q]) - (*portable)[q]) / std::max(1e-12, double((*portable)[q])));
+  EXPECT_LT(worst, 2e-6);
 }
 
 TEST(FrameMetric, MatchesTheDoubleEvaluationOnWalkers) {

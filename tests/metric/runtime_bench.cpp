@@ -67,7 +67,11 @@ const char* kind_name(int kind) {
   return names[kind];
 }
 
-plm::FrameMetric compile(const plm::Metric& m) { return *plm::FrameMetric::from_metric(m); }
+// --sse2 on the command line: every benchmark on the portable SSE2 kernels
+// (the "before" of the AVX2 kernels on a CPU that has them).
+plm::FrameKernels g_kernels = plm::FrameKernels::automatic;
+
+plm::FrameMetric compile(const plm::Metric& m) { return *plm::FrameMetric::from_metric(m, g_kernels); }
 
 // Native frames of procedural walkers (120 Hz, about 130 frames per loop),
 // drawn from seeds first_seed, ... until `frames` frames; as a clip, as packed frames and
@@ -369,4 +373,15 @@ BENCHMARK(BM_FrameIndexBuild)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i)
+    if (std::string(argv[i]) == "--sse2") g_kernels = plm::FrameKernels::sse2;
+    else args.push_back(argv[i]);
+  int n = static_cast<int>(args.size());
+  benchmark::Initialize(&n, args.data());
+  benchmark::AddCustomContext("kernels", g_kernels == plm::FrameKernels::sse2 ? "SSE2 (--sse2)" : "automatic (AVX2 with FMA where present)");
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
