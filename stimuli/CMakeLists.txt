@@ -17,8 +17,9 @@ add_library(plm_core ${PLM_CORE_SOURCES})
 target_include_directories(plm_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
 # nlohmann-json is used inside the .cpp files only: consumers of the installed
-# library need not have it.
-target_link_libraries(plm_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+# library need not have it. simdjson (large documents) is a shared library the
+# installed static library links against (plmConfig.cmake finds it).
+target_link_libraries(plm_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> simdjson::simdjson)
 set_target_properties(plm_core PROPERTIES EXPORT_NAME core)
 
 # plm_stimuli (offline): BVH import, joint maps, retargeting, gait loops,

@@ -1,5 +1,7 @@
 #include "stimuli/json_reader.h"
 
+#include <simdjson.h>
+
 #include <cmath>
 #include <cstdio>
 
@@ -34,8 +36,66 @@ std::string parse_reason(const nlohmann::json::parse_error& e) {
   return printable(what.substr(0, 160));
 }
 
+// Documents from this size on (stimulus sets: megabytes of base64 frame
+// blocks) are parsed by simdjson, which scans strings with SIMD; nlohmann's
+// lexer appends a character at a time, which was half of plm-experiment's
+// start-up on a set file. The value built is the one nlohmann's parser builds
+// (numbers >= 0 unsigned, a repeated key keeps its last value). Anything
+// simdjson refuses is parsed again by nlohmann, whose message names the line
+// and column (and which accepts integers beyond 64 bits as doubles).
+constexpr size_t kFastParseBytes = size_t(1) << 18;
+
+template <class Json>
+bool from_simdjson(simdjson::dom::element e, Json& out) {
+  using simdjson::dom::element_type;
+  switch (e.type()) {
+    case element_type::ARRAY: {
+      simdjson::dom::array items;
+      if (e.get_array().get(items) != simdjson::SUCCESS) return false;
+      out = Json::array();
+      for (simdjson::dom::element x : items) {
+        out.push_back(Json());
+        if (!from_simdjson(x, out.back())) return false;
+      }
+      return true;
+    }
+    case element_type::OBJECT: {
+      simdjson::dom::object members;
+      if (e.get_object().get(members) != simdjson::SUCCESS) return false;
+      out = Json::object();
+      for (simdjson::dom::key_value_pair kv : members)
+        if (!from_simdjson(kv.value, out[std::string(kv.key)])) return false;
+      return true;
+    }
+    case element_type::INT64: {
+      const int64_t v = e.get_int64().value_unsafe();
+      if (v >= 0) out = static_cast<uint64_t>(v);
+      else out = v;
+      return true;
+    }
+    case element_type::UINT64: out = e.get_uint64().value_unsafe(); return true;
+    case element_type::DOUBLE: out = e.get_double().value_unsafe(); return true;
+    case element_type::STRING: out = std::string(e.get_string().value_unsafe()); return true;
+    case element_type::BOOL: out = e.get_bool().value_unsafe(); return true;
+    case element_type::NULL_VALUE: out = nullptr; return true;
+  }
+  return false;
+}
+
+template <class Json>
+std::optional<Json> parse_fast(const std::string& text) {
+  simdjson::dom::parser parser;
+  simdjson::dom::element root;
+  if (parser.parse(text.data(), text.size(), true).get(root) != simdjson::SUCCESS) return std::nullopt;
+  Json out;
+  if (!from_simdjson(root, out)) return std::nullopt;
+  return out;
+}
+
 template <class Json>
 Result<Json> parse_text(const std::string& text, const std::string& file) {
+  if (text.size() >= kFastParseBytes)
+    if (std::optional<Json> fast = parse_fast<Json>(text)) return std::move(*fast);
   try {
     return Json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {

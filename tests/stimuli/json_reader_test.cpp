@@ -71,6 +71,56 @@ TEST(ReadJsonFile, AcceptsAByteOrderMarkAndDeepNestingDoesNotCrash) {
   EXPECT_TRUE(deep.ok() || !deep.error().message.empty());
 }
 
+// Documents of 256 KiB and more go through simdjson (stimulus sets); the
+// value must be the one nlohmann's parser builds, type by type.
+std::string large_document(const std::string& tail) {
+  return "{\n \"ints\": [0, 7, -7, 9223372036854775807, -9223372036854775808, 9223372036854775808,"
+         " 18446744073709551615, 123456789012345678901234567890],\n"
+         " \"doubles\": [0.1, -0.0, 1e-300, 6.02214076e23, 2.5E+3, -1.5e-7, 1.0],\n"
+         " \"strings\": [\"\", \"caf\\u00e9\", \"\\ud83d\\ude00\", \"a\\nb\\t\\\"q\\\"\\\\\", \"\xC3\xA9\"],\n"
+         " \"z_first\": {\"b\": true, \"a\": false, \"n\": null, \"nested\": [[], {}, [[1]]]},\n"
+         " \"dup\": 1, \"dup\": 2,\n"
+         " \"frames\": \"" + std::string(300000, 'Q') + "\"" + tail + "\n}";
+}
+
+TEST(ReadJsonFile, LargeDocumentsParseToTheValueNlohmannBuilds) {
+  Scratch s;
+  const std::string text = large_document("");
+  ASSERT_GE(text.size(), size_t(1) << 18);
+  const std::string path = s.write("large.json", text);
+  auto got = read_json_file(path);
+  ASSERT_TRUE(got.ok()) << got.error().to_string();
+  const json want = json::parse(text);
+  EXPECT_EQ(got->dump(), want.dump());
+  // Same number types (dump writes 7 for unsigned and signed alike).
+  for (size_t i = 0; i < want["ints"].size(); ++i) {
+    EXPECT_EQ((*got)["ints"][i].type(), want["ints"][i].type()) << i;
+    EXPECT_EQ((*got)["ints"][i].is_number_unsigned(), want["ints"][i].is_number_unsigned()) << i;
+  }
+  EXPECT_TRUE((*got)["ints"][1].is_number_unsigned());
+  EXPECT_TRUE((*got)["doubles"][6].is_number_float());
+  EXPECT_EQ((*got)["dup"], 2);
+  // The ordered variant keeps the file's key order.
+  auto ordered = read_ordered_json_file(path);
+  ASSERT_TRUE(ordered.ok());
+  EXPECT_EQ(ordered->dump(), nlohmann::ordered_json::parse(text).dump());
+  EXPECT_EQ(ordered->begin().key(), "ints");
+}
+
+TEST(ReadJsonFile, LargeMalformedDocumentsGiveLineAndColumn) {
+  Scratch s;
+  auto bad = read_json_file(s.write("bad.json", large_document(",\n \"x\": tru")));
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().where.rfind("line 8, column ", 0), 0u) << bad.error().where;
+  EXPECT_EQ(bad.error().message.rfind("not valid JSON: syntax error", 0), 0u) << bad.error().message;
+  auto bom = read_json_file(s.write("bom.json", "\xEF\xBB\xBF" + large_document("")));
+  ASSERT_TRUE(bom.ok()) << bom.error().to_string();
+  EXPECT_EQ((*bom)["dup"], 2);
+  auto invalid_utf8 = read_json_file(s.write("utf8.json", large_document(", \"bad\": \"\xC3\x28\"")));
+  ASSERT_FALSE(invalid_utf8.ok());
+  EXPECT_EQ(invalid_utf8.error().where.rfind("line 7, column 3000", 0), 0u) << invalid_utf8.error().where;
+}
+
 TEST(JsonObjectReader, ReadsTypedValuesAndNamesTheKeyOfAWrongOne) {
   const json j = json::parse(R"({"n": 2.5, "i": 7, "s": "x", "b": true, "list": ["p", "q"], "v": [1, 2]})");
   JsonObjectReader r(j, "f.json");
