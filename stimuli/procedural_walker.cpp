@@ -9,6 +9,7 @@
 #include "stimuli/forward_kinematics.h"
 #include "stimuli/gait_loop.h"
 #include "stimuli/mannequin.h"
+#include "stimuli/parallel.h"
 
 namespace plm {
 
@@ -384,15 +385,24 @@ Result<StimulusSet> builtin_stimulus_set(const std::string& name) {
   set.name = name;
   set.style_names = gait_style_names();
   const auto draws = default21_styles(kDefault21Seed);
+  // The loops are independent: generated on every core (this is most of a
+  // short headless session's start-up). Each is the same on any number of
+  // threads, so the set's hash is too.
+  std::vector<Clip> loops(draws.size());
+  std::vector<double> seams(draws.size());
+  parallel_for(static_cast<int>(draws.size()), default_threads(), [&](int i, int) {
+    loops[i] = generate_gait_loop(draws[i].style, 120.0);
+    seams[i] = seam_error(loops[i]);
+  });
   for (size_t i = 0; i < draws.size(); ++i) {
     const WalkerDraw& d = draws[i];
     Walker w;
     w.id = d.id;
     w.label = d.label;
     w.style = d.style.to_vector();
-    w.loop = generate_gait_loop(d.style, 120.0);
+    w.loop = std::move(loops[i]);
     w.period = w.loop.frame_count() / w.loop.frame_rate;
-    w.seam_error = seam_error(w.loop);
+    w.seam_error = seams[i];
     nlohmann::json style = nlohmann::json::object();
     for (size_t k = 0; k < w.style.size(); ++k) style[set.style_names[k]] = w.style[k];
     const nlohmann::json source = {

@@ -110,6 +110,24 @@ TEST(ProceduralWalker, DeterministicHash) {
   EXPECT_EQ(s1[0].style.to_vector(), default21_styles(kDefault21Seed)[0].style.to_vector());
 }
 
+// Sessions record the set's hash; a resumed or merged default21 session is
+// refused when the hash differs. So the built-in set must stay the set the
+// sessions recorded, generated sequentially or on any number of cores. (The
+// loops are generated in parallel; a change here means the generator changed.)
+TEST(ProceduralWalker, BuiltinSetIsTheOneSessionsRecorded) {
+  auto set = builtin_stimulus_set("default21");
+  ASSERT_TRUE(set.ok());
+  EXPECT_EQ(set->hash, "62e8202271d1befc2d41a05fbf1b16412beb99bea45da2c25fbe749c72726445");
+  // The same loops one at a time, in order.
+  const auto draws = default21_styles(kDefault21Seed);
+  for (size_t i = 0; i < draws.size(); ++i) {
+    const Clip one = generate_gait_loop(draws[i].style, 120.0);
+    ASSERT_EQ(one.frame_count(), set->walkers[i].loop.frame_count()) << i;
+    for (int f = 0; f < one.frame_count(); ++f)
+      ASSERT_EQ(one.frames[f].root_translation, set->walkers[i].loop.frames[f].root_translation) << i << " " << f;
+  }
+}
+
 TEST(ProceduralWalker, SavesAndLoadsWithTheSameHash) {
   const StimulusSet& set = default21();
   const auto path = (std::filesystem::temp_directory_path() / "plm_default21_roundtrip.json").string();
