@@ -13,6 +13,9 @@ option(PLM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(PLM_BUILD_TESTS "Build the tests" ON)
 option(PLM_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(PLM_BUILD_GUI "Build the OpenGL front end of plm-experiment" ON)
+# The sanitizer pass of scripts/test runs neither (minutes under ASan, and the
+# browser's and Mesa's own code is not ours), so it need not compile them.
+option(PLM_BUILD_E2E_TESTS "Build the end-to-end, browser and load tests" ON)
 option(PLM_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra)

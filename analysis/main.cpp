@@ -1,6 +1,6 @@
 // plm-analyze: session databases -> difference matrix, analysis, figures, report.
 //   plm-analyze SESSIONS... --out DIR [--include-incomplete] [--exclude P]... [--seed N]
-//   plm-analyze export SESSIONS... --csv FILE
+//   plm-analyze export SESSIONS... --csv FILE | --out DIR
 //   plm-analyze merge SESSIONS... --out all.sqlite
 #include <algorithm>
 #include <cctype>
@@ -20,11 +20,13 @@
 #include "analysis/balance.h"
 #include "analysis/inclusion.h"
 #include "analysis/report_writer.h"
+#include "analysis/session_export.h"
 #include "analysis/session_loader.h"
 #include "analysis/session_merge.h"
 #include "analysis/study_analysis.h"
 #include "analysis/trial_export.h"
 #include "plm/version.h"
+#include "schema/pg_connection.h"
 #include "stimuli/cli_conventions.h"
 
 namespace pa = plm::analysis;
@@ -88,15 +90,42 @@ bool parse(CLI::App& app, int argc, char** argv, int& code) {
   }
 }
 
+// The command line as provenance records it: a database URL's password masked.
+struct MaskedArgs {
+  std::vector<std::string> text;
+  std::vector<char*> argv;
+  MaskedArgs(int argc, char** in) {
+    for (int i = 0; i < argc; ++i) text.push_back(plm::schema::is_postgresql_url(in[i]) ? plm::schema::mask_password(in[i]) : in[i]);
+    for (auto& t : text) argv.push_back(t.data());
+    argv.push_back(nullptr);
+  }
+};
+
+int export_files(const std::vector<std::string>& inputs, const std::string& dir) {
+  auto r = pa::export_session_files(inputs, dir);
+  if (!r) return fail(r.error());
+  warn(r->warnings);
+  std::printf("wrote %d session file%s into %s\n", r->sessions, r->sessions == 1 ? "" : "s", dir.c_str());
+  return 0;
+}
+
 int run_export(int argc, char** argv) {
-  CLI::App app{"plm-analyze export: the tidy trial table, one row per attempt (timeouts included)"};
+  CLI::App app{"plm-analyze export: the tidy trial table, one row per attempt (timeouts included), or lab-format "
+               "session files, one per session (e.g. of a PostgreSQL database)"};
   app.set_version_flag("--version", kVersionLine);
   std::vector<std::string> inputs;
-  std::string csv;
-  app.add_option("sessions", inputs, "session databases and folders of them")->required();
-  app.add_option("--csv", csv, "output CSV file")->required();
+  std::string csv, dir;
+  app.add_option("sessions", inputs, "session databases, folders of them, or postgresql:// URLs")->required();
+  auto* csv_opt = app.add_option("--csv", csv, "output CSV file");
+  auto* out_opt = app.add_option("--out", dir, "folder for one session file per session (<participant>.sqlite)");
+  csv_opt->excludes(out_opt);
   int code = 0;
   if (!parse(app, argc, argv, code)) return code;
+  if (csv.empty() && dir.empty()) {
+    std::cerr << "plm-analyze: export needs --csv FILE (the trial table) or --out DIR (session files) (see --help)\n";
+    return 2;
+  }
+  if (!dir.empty()) return export_files(inputs, dir);
   auto study = pa::load_study(inputs);
   if (!study) return fail(study.error());
   warn(study->warnings);
@@ -112,7 +141,7 @@ int run_merge(int argc, char** argv) {
   app.set_version_flag("--version", kVersionLine);
   std::vector<std::string> inputs;
   std::string out;
-  app.add_option("sessions", inputs, "session databases and folders of them")->required();
+  app.add_option("sessions", inputs, "session databases, folders of them, or postgresql:// URLs")->required();
   app.add_option("--out", out, "the merged database to create (must not exist)")->required();
   int code = 0;
   if (!parse(app, argc, argv, code)) return code;
@@ -134,7 +163,7 @@ int run_analyze(int argc, char** argv) {
   pa::InclusionOptions inc;
   pa::AnalysisOptions opt;
   double max_rt = -1, max_timeouts = -1;
-  app.add_option("sessions", inputs, "session databases (*.sqlite) and folders of them");
+  app.add_option("sessions", inputs, "session databases (*.sqlite), folders of them, or postgresql:// URLs");
   app.add_option("--out", out, "output folder")->required();
   app.add_flag("--include-incomplete", inc.include_incomplete, "also count answered trials of aborted/crashed sessions");
   app.add_flag("--include-simulated", inc.include_simulated,
@@ -173,7 +202,8 @@ int run_analyze(int argc, char** argv) {
   for (const auto& w : study->walkers) labels.push_back(w.label);
   const pa::StudyAnalysis a = pa::analyse(static_cast<int>(study->walkers.size()),
                                           static_cast<int>(sel->participants.size()), sel->choices, labels, opt);
-  const plm::plot::Provenance prov = pa::study_provenance(*study, opt, argc, argv);
+  const MaskedArgs shown(argc, argv);
+  const plm::plot::Provenance prov = pa::study_provenance(*study, opt, argc, shown.argv.data());
   const pa::AnalysedStudy s{*study, *sel, a, inc, opt, &prov};
   if (auto w = pa::write_outputs(out, s); !w) return fail(w.error());
   std::printf("%zu sessions, %zu participants, %zu trials, %zu walkers (%zu sessions excluded)\n", sel->sessions.size(),

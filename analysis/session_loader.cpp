@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "schema/pg_connection.h"
+#include "schema/session_storage.h"
 #include "stimuli/parallel.h"
 
 namespace plm::analysis {
@@ -19,7 +21,8 @@ Result<std::vector<std::string>> expand_inputs(const std::vector<std::string>& i
   std::vector<std::string> files;
   for (const std::string& in : inputs) {
     std::error_code ec;
-    if (!fs::is_directory(in, ec)) {
+    // A PostgreSQL URL (every session of an online study) is one input, as a file is.
+    if (schema::is_postgresql_url(in) || !fs::is_directory(in, ec)) {
       files.push_back(in);
       continue;
     }
@@ -83,15 +86,16 @@ struct RawFile {
 
 RawFile read_file(const std::string& file) {
   RawFile out;
-  auto db = schema::SessionDb::open_read_only(file);
+  auto db = schema::open_storage_read_only(file);
   if (!db) return {db.error(), {}};
-  auto uuids = db->session_uuids();
+  auto uuids = (*db)->session_uuids();
   if (!uuids) return {uuids.error(), {}};
-  if (uuids->empty()) return {InputError{file, "session", "the database holds no session"}, {}};
+  if (uuids->empty())
+    return {InputError{schema::storage_display_name(file), "session", "the database holds no session"}, {}};
   for (const std::string& u : *uuids) {
-    auto info = db->session(u);
+    auto info = (*db)->session(u);
     if (!info) return {info.error(), {}};
-    auto rows = db->attempts(u);
+    auto rows = (*db)->attempts(u);
     if (!rows) return {rows.error(), {}};
     out.sessions.push_back({std::move(*info), std::move(*rows)});
   }
@@ -203,11 +207,13 @@ Result<Study> load_study(const std::vector<std::string>& inputs) {
     for (size_t i = b0; i < b1; ++i) {
       RawFile& r = raw[i - b0];
       if (r.error) return *r.error;
+      // A URL is shown (reports, provenance, warnings) with its password masked.
+      const std::string name = schema::storage_display_name((*files)[i]);
       for (RawSession& s : r.sessions)
-        if (auto st = L.add_session((*files)[i], std::move(s)); !st) return st.error();
+        if (auto st = L.add_session(name, std::move(s)); !st) return st.error();
       r.sessions.clear();
       r.sessions.shrink_to_fit();
-      L.study.files.push_back((*files)[i]);
+      L.study.files.push_back(name);
     }
   }
   if (L.hash_order.size() > 1) {

@@ -15,6 +15,9 @@ class SessionLock {
   // Takes the lock of `db_path` (creating FILE.lock with this process's pid,
   // host and start time), or fails naming the process that holds it.
   static Result<SessionLock> acquire(const std::string& db_path);
+  // No lock file: the session's storage holds the one-writer lock itself (a
+  // PostgreSQL advisory lock on the session's connection, schema/pg_session_db.h).
+  static SessionLock held_by_storage() { return SessionLock(-1, ""); }
   // The lock file of `db_path`.
   static std::string lock_path(const std::string& db_path) { return db_path + ".lock"; }
 

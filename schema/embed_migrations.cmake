@@ -1,10 +1,15 @@
 # Turns schema/migrations/NNN_name.sql into one C++ header of raw strings, so
 # the migrations are compiled into every binary that opens session databases.
-# Usage: cmake -DOUT=<header> -DSQL_FILES="a.sql;b.sql" -P embed_migrations.cmake
-set(body "#pragma once\n// Generated from schema/migrations/*.sql by schema/embed_migrations.cmake.\n")
+# Usage: cmake -DOUT=<header> -DSQL_FILES="a.sql;b.sql" [-DARRAY=kPgMigrations] -P embed_migrations.cmake
+# ARRAY names the array (default kMigrations, SQLite's; PostgreSQL's come from
+# migrations/postgresql/ into their own header).
+if(NOT DEFINED ARRAY)
+  set(ARRAY kMigrations)
+endif()
+set(body "#pragma once\n// Generated from schema/migrations/ by schema/embed_migrations.cmake.\n")
 string(APPEND body "namespace plm::schema::generated {\n")
 string(APPEND body "struct Migration { int version; const char* name; const char* sql; };\n")
-string(APPEND body "inline constexpr Migration kMigrations[] = {\n")
+string(APPEND body "inline constexpr Migration ${ARRAY}[] = {\n")
 list(SORT SQL_FILES)
 set(expected 1)
 foreach(f IN LISTS SQL_FILES)

@@ -294,19 +294,6 @@ Result<int> validate(sqlite3* db, const std::string& path) {
   return *v;
 }
 
-SessionStatus parse_status(const std::string& s) {
-  if (s == "completed") return SessionStatus::completed;
-  if (s == "aborted") return SessionStatus::aborted;
-  if (s == "crashed") return SessionStatus::crashed;
-  return SessionStatus::running;
-}
-
-Outcome parse_outcome(const std::string& s) {
-  if (s == "timeout") return Outcome::timeout;
-  if (s == "aborted") return Outcome::aborted;
-  return Outcome::answered;
-}
-
 Status insert_session(sqlite3* db, const std::string& path, const SessionInfo& i) {
   Stmt st(db,
           "INSERT INTO session (uuid, participant, demographics, started_at, ended_at, status, seed, design,"
@@ -579,8 +566,14 @@ Result<SessionDb> SessionDb::open_read_only(const std::string& path, ReadAccess 
   return copy;
 }
 
+SessionDb SessionDb::on_engine(std::unique_ptr<SessionStorage> engine) {
+  SessionDb db(nullptr, engine->name());
+  db.engine_ = std::move(engine);
+  return db;
+}
+
 SessionDb::SessionDb(SessionDb&& o) noexcept
-    : db_(o.db_), path_(std::move(o.path_)), session_uuid_(std::move(o.session_uuid_)) {
+    : db_(o.db_), path_(std::move(o.path_)), session_uuid_(std::move(o.session_uuid_)), engine_(std::move(o.engine_)) {
   o.db_ = nullptr;
 }
 
@@ -590,6 +583,7 @@ SessionDb& SessionDb::operator=(SessionDb&& o) noexcept {
     db_ = o.db_;
     path_ = std::move(o.path_);
     session_uuid_ = std::move(o.session_uuid_);
+    engine_ = std::move(o.engine_);
     o.db_ = nullptr;
   }
   return *this;
@@ -600,6 +594,7 @@ SessionDb::~SessionDb() {
 }
 
 int SessionDb::schema_version() const {
+  if (engine_) return engine_->schema_version();
   auto v = read_user_version(db_, path_);
   return v ? *v : 0;
 }
@@ -607,6 +602,7 @@ int SessionDb::schema_version() const {
 // ---- writers ----
 
 Status SessionDb::append_attempt(const AttemptRecord& a) {
+  if (engine_) return engine_->append_attempt(a);
   if (session_uuid_.empty()) return InputError{path_, "attempt", "database not opened for a session"};
   Status s = in_transaction(db_, path_, "attempt", [&] { return insert_attempt(db_, path_, session_uuid_, a); });
   if (s) checkpoint(db_);
@@ -614,6 +610,7 @@ Status SessionDb::append_attempt(const AttemptRecord& a) {
 }
 
 Status SessionDb::append_event(const EventRecord& e) {
+  if (engine_) return engine_->append_event(e);
   if (session_uuid_.empty()) return InputError{path_, "event", "database not opened for a session"};
   Status s = in_transaction(db_, path_, "event", [&] { return insert_event(db_, path_, session_uuid_, e); });
   if (s) checkpoint(db_);
@@ -621,6 +618,7 @@ Status SessionDb::append_event(const EventRecord& e) {
 }
 
 Status SessionDb::set_status(SessionStatus status, const std::string& ended_at) {
+  if (engine_) return engine_->set_status(status, ended_at);
   if (session_uuid_.empty()) return InputError{path_, "session", "database not opened for a session"};
   Status s = update_status(status, ended_at);
   if (s) checkpoint(db_);
@@ -641,6 +639,7 @@ Status SessionDb::update_status(SessionStatus status, const std::string& ended_a
 
 Status SessionDb::set_display(const std::string& gl_vendor, const std::string& gl_renderer, int screen_width,
                               int screen_height, double refresh_hz) {
+  if (engine_) return engine_->set_display(gl_vendor, gl_renderer, screen_width, screen_height, refresh_hz);
   if (session_uuid_.empty()) return InputError{path_, "session", "database not opened for a session"};
   Status s = in_transaction(db_, path_, "session", [&]() -> Status {
     Stmt st(db_,
@@ -661,6 +660,7 @@ Status SessionDb::set_display(const std::string& gl_vendor, const std::string& g
 }
 
 Status SessionDb::set_demographics(const std::string& demographics_json) {
+  if (engine_) return engine_->set_demographics(demographics_json);
   if (session_uuid_.empty()) return InputError{path_, "session", "database not opened for a session"};
   Status s = in_transaction(db_, path_, "session demographics", [&]() -> Status {
     Stmt st(db_, "UPDATE session SET demographics = ?1 WHERE uuid = ?2");
@@ -675,6 +675,7 @@ Status SessionDb::set_demographics(const std::string& demographics_json) {
 }
 
 Status SessionDb::set_stimulus_size(const std::string& stimulus_size_json) {
+  if (engine_) return engine_->set_stimulus_size(stimulus_size_json);
   if (session_uuid_.empty()) return InputError{path_, "session", "database not opened for a session"};
   Status s = in_transaction(db_, path_, "session stimulus_size",
                             [&] { return update_stimulus_size(db_, path_, session_uuid_, stimulus_size_json); });
@@ -683,6 +684,7 @@ Status SessionDb::set_stimulus_size(const std::string& stimulus_size_json) {
 }
 
 Status SessionDb::append_checks(const std::vector<CheckRecord>& rows) {
+  if (engine_) return engine_->append_checks(rows);
   if (session_uuid_.empty()) return InputError{path_, "session_check", "database not opened for a session"};
   Status s = in_transaction(db_, path_, "session_check", [&]() -> Status {
     for (const auto& r : rows)
@@ -696,6 +698,7 @@ Status SessionDb::append_checks(const std::vector<CheckRecord>& rows) {
 // ---- readers ----
 
 Result<std::vector<std::string>> SessionDb::session_uuids() const {
+  if (engine_) return engine_->session_uuids();
   Stmt st(db_, "SELECT uuid FROM session ORDER BY started_at, uuid");
   if (!st.ok()) return sql_error(path_, "session", db_);
   std::vector<std::string> out;
@@ -721,6 +724,7 @@ Result<std::string> SessionDb::resolve_uuid(const std::string& uuid) const {
 }
 
 Result<SessionInfo> SessionDb::session(const std::string& uuid) const {
+  if (engine_) return engine_->session(uuid);
   auto u = resolve_uuid(uuid);
   if (!u) return u.error();
   Stmt st(db_,
@@ -767,6 +771,7 @@ Result<SessionInfo> SessionDb::session(const std::string& uuid) const {
 }
 
 Result<std::vector<PlannedScreen>> SessionDb::plan(const std::string& uuid) const {
+  if (engine_) return engine_->plan(uuid);
   auto u = resolve_uuid(uuid);
   if (!u) return u.error();
   Stmt st(db_,
@@ -790,6 +795,7 @@ Result<std::vector<PlannedScreen>> SessionDb::plan(const std::string& uuid) cons
 }
 
 Result<std::vector<AttemptRecord>> SessionDb::attempts(const std::string& uuid) const {
+  if (engine_) return engine_->attempts(uuid);
   auto u = resolve_uuid(uuid);
   if (!u) return u.error();
   Stmt st(db_,
@@ -829,6 +835,7 @@ Result<std::vector<AttemptRecord>> SessionDb::attempts(const std::string& uuid) 
 }
 
 Result<std::vector<EventRecord>> SessionDb::events(const std::string& uuid) const {
+  if (engine_) return engine_->events(uuid);
   auto u = resolve_uuid(uuid);
   if (!u) return u.error();
   Stmt st(db_, "SELECT t_s, at, kind, detail FROM event WHERE session_uuid = ?1 ORDER BY rowid");
@@ -842,6 +849,7 @@ Result<std::vector<EventRecord>> SessionDb::events(const std::string& uuid) cons
 }
 
 Result<std::string> SessionDb::stimulus_size(const std::string& uuid) const {
+  if (engine_) return engine_->stimulus_size(uuid);
   auto u = resolve_uuid(uuid);
   if (!u) return u.error();
   Stmt st(db_, "SELECT stimulus_size FROM session WHERE uuid = ?1");
@@ -852,6 +860,7 @@ Result<std::string> SessionDb::stimulus_size(const std::string& uuid) const {
 }
 
 Result<std::vector<CheckRecord>> SessionDb::checks(const std::string& uuid) const {
+  if (engine_) return engine_->checks(uuid);
   auto u = resolve_uuid(uuid);
   if (!u) return u.error();
   Stmt st(db_,
@@ -881,35 +890,51 @@ Status SessionDb::copy_into(SessionDb& target) const {
     bool present = false;
     for (const auto& e : *existing) present = present || e == u;
     if (present) continue;
-    auto info = session(u);
-    if (!info) return info.error();
-    auto pl = plan(u);
-    if (!pl) return pl.error();
-    auto at = attempts(u);
-    if (!at) return at.error();
-    auto ev = events(u);
-    if (!ev) return ev.error();
-    auto size = stimulus_size(u);
-    if (!size) return size.error();
-    auto ck = checks(u);
-    if (!ck) return ck.error();
-    sqlite3* t = target.db_;
-    const std::string& tp = target.path_;
-    Status s = in_transaction(t, tp, "merge " + u, [&]() -> Status {
-      if (auto r = insert_session(t, tp, *info); !r) return r;
-      if (auto r = insert_plan(t, tp, u, *pl); !r) return r;
-      for (const auto& a : *at)
-        if (auto r = insert_attempt(t, tp, u, a); !r) return r;
-      for (const auto& e : *ev)
-        if (auto r = insert_event(t, tp, u, e); !r) return r;
-      if (auto r = update_stimulus_size(t, tp, u, *size); !r) return r;
-      for (const auto& c : *ck)
-        if (auto r = insert_check(t, tp, u, c); !r) return r;
-      return Ok{};
-    });
-    if (!s) return s;
+    if (auto s = target.copy_session_from(*this, u); !s) return s.error();
   }
   return Ok{};
+}
+
+Result<bool> SessionDb::copy_session_from(const SessionStorage& source, const std::string& u) {
+  if (engine_ || !db_) return InputError{path_, "merge " + u, "not a writable SQLite database"};
+  {
+    // One lookup, not a list of every session: merges of thousands of files stay linear.
+    Stmt st(db_, "SELECT 1 FROM session WHERE uuid = ?1");
+    if (!st.ok()) return sql_error(path_, "merge " + u, db_);
+    st.bind(1, u);
+    const int rc = st.step();
+    if (rc == SQLITE_ROW) return false;
+    if (rc != SQLITE_DONE) return sql_error(path_, "merge " + u, db_);
+  }
+  auto info = source.session(u);
+  if (!info) return info.error();
+  auto pl = source.plan(u);
+  if (!pl) return pl.error();
+  auto at = source.attempts(u);
+  if (!at) return at.error();
+  auto ev = source.events(u);
+  if (!ev) return ev.error();
+  auto size = source.stimulus_size(u);
+  if (!size) return size.error();
+  auto ck = source.checks(u);
+  if (!ck) return ck.error();
+  sqlite3* t = db_;
+  const std::string& tp = path_;
+  Status s = in_transaction(t, tp, "merge " + u, [&]() -> Status {
+    if (auto r = insert_session(t, tp, *info); !r) return r;
+    if (auto r = insert_plan(t, tp, u, *pl); !r) return r;
+    for (const auto& a : *at)
+      if (auto r = insert_attempt(t, tp, u, a); !r) return r;
+    for (const auto& e : *ev)
+      if (auto r = insert_event(t, tp, u, e); !r) return r;
+    if (auto r = update_stimulus_size(t, tp, u, *size); !r) return r;
+    for (const auto& c : *ck)
+      if (auto r = insert_check(t, tp, u, c); !r) return r;
+    return Ok{};
+  });
+  if (!s) return s.error();
+  checkpoint(t);
+  return true;
 }
 
 }  // namespace plm::schema

@@ -15,11 +15,13 @@ endif()
 file(GLOB PLM_SERVE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM PLM_SERVE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 
+# zlib: the stimuli answer is gzip-compressed once at start-up (serve/gzip_body.h).
+find_package(ZLIB REQUIRED)
 add_library(plm_serve ${PLM_SERVE_SOURCES})
 target_include_directories(plm_serve PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}>)
 target_link_libraries(plm_serve
   PUBLIC plm_experiment plm_schema nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB Threads::Threads
-  PRIVATE plm_version)
+  PRIVATE plm_version ZLIB::ZLIB)
 # Where the client's files are when no --web is given: installed beside the
 # binary (../share/plm/web), else the source tree's web/ (a build tree).
 target_compile_definitions(plm_serve PRIVATE PLM_SERVE_SOURCE_WEB_DIR="${CMAKE_SOURCE_DIR}/web")

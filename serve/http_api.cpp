@@ -1,11 +1,14 @@
 #include "serve/http_api.h"
 
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
-#include "serve/secret.h"
+#include "serve/admin_api.h"
+#include "serve/page_events.h"
 #include "serve/static_files.h"
+#include "serve/gzip_body.h"
 #include "stimuli/json_reader.h"
 // Last: it pulls in <resolv.h>, whose _res macro breaks Eigen's headers.
 #include <httplib.h>
@@ -83,26 +86,6 @@ std::shared_ptr<OnlineSession> session_of(const ApiContext& ctx, const httplib::
   return s;
 }
 
-// 401 without credentials, 403 with wrong ones; the token is never logged or echoed.
-bool admin_allowed(const ApiContext& ctx, const httplib::Request& req, httplib::Response& res) {
-  if (!ctx.admin_token) {
-    send_error(res, 404, "admin_disabled", "no admin token configured (--admin-token-file)");
-    return false;
-  }
-  const std::string h = req.get_header_value("Authorization");
-  const std::string prefix = "Bearer ";
-  if (h.rfind(prefix, 0) != 0) {
-    res.set_header("WWW-Authenticate", "Bearer");
-    send_error(res, 401, "unauthorized", "admin token required");
-    return false;
-  }
-  if (!constant_time_equal(h.substr(prefix.size()), *ctx.admin_token)) {
-    send_error(res, 403, "forbidden", "wrong admin token");
-    return false;
-  }
-  return true;
-}
-
 void serve_static(const ApiContext& ctx, const httplib::Request& req, httplib::Response& res) {
   if (req.path.rfind("/api/", 0) == 0) return send_error(res, 404, "not_found", "no such API endpoint");
   auto f = resolve_static(ctx.web_root, req.path);
@@ -118,9 +101,20 @@ void serve_static(const ApiContext& ctx, const httplib::Request& req, httplib::R
   res.set_content(s.str(), f->content_type.c_str());
 }
 
+// Session starts per client address (serve/rate_limit.h): 429 with Retry-After beyond the limit.
+bool within_rate(const ApiContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  if (!ctx.session_starts) return true;
+  const auto wait_s = ctx.session_starts->take(req.remote_addr);
+  if (!wait_s) return true;
+  res.set_header("Retry-After", std::to_string(int(std::ceil(*wait_s))));
+  send_error(res, 429, "rate_limited", "too many sessions started from this address; try again later");
+  return false;
+}
+
 void install_session_routes(httplib::Server& server, const ApiContext& ctx) {
   const std::string token = kTokenRoute;
   server.Post("/api/v1/sessions", [&ctx](const httplib::Request& req, httplib::Response& res) {
+    if (!within_rate(ctx, req, res)) return;
     auto body = json_body(req, res);
     if (!body) return;
     auto start = parse_start(*body);
@@ -198,14 +192,22 @@ void install_limits(httplib::Server& server) {
 void install_api(httplib::Server& server, const ApiContext& ctx) {
   install_limits(server);
   server.Get("/api/v1/study", [&ctx](const httplib::Request&, httplib::Response& res) { send(res, {200, ctx.study}); });
-  server.Get("/api/v1/stimuli", [&ctx](const httplib::Request&, httplib::Response& res) {
+  server.Get("/api/v1/stimuli", [&ctx](const httplib::Request& req, httplib::Response& res) {
     res.set_header("Cache-Control", "no-cache");
-    res.set_content(ctx.stimuli_json, "application/json");
+    res.set_header("Vary", "Accept-Encoding");
+    // The body compressed at start-up. The charset parameter keeps
+    // cpp-httplib from compressing it again per request (it compresses only
+    // the bare "application/json"): brotli took 26 s of CPU a page load.
+    if (!ctx.stimuli_gzip.empty() && accepts_gzip(req.get_header_value("Accept-Encoding"))) {
+      res.set_header("Content-Encoding", "gzip");
+      res.set_content(ctx.stimuli_gzip, "application/json; charset=utf-8");
+    } else {
+      res.set_content(ctx.stimuli_json, "application/json; charset=utf-8");
+    }
   });
   install_session_routes(server, ctx);
-  server.Get("/api/v1/admin/progress", [&ctx](const httplib::Request& req, httplib::Response& res) {
-    if (admin_allowed(ctx, req, res)) send(res, {200, ctx.registry.progress()});
-  });
+  install_page_event_route(server, ctx);  // POST .../events (serve/page_events.h)
+  install_admin_routes(server, ctx);
   server.Get(".*", [&ctx](const httplib::Request& req, httplib::Response& res) { serve_static(ctx, req, res); });
 }
 

@@ -9,13 +9,14 @@
 //   GET  /api/v1/sessions/{token}/screen      the screen to show now
 //   POST /api/v1/sessions/{token}/proceed     leave a message screen: {screen_id}
 //   POST /api/v1/sessions/{token}/attempts    one trial attempt (serve/attempt_report.h)
-//   GET  /api/v1/admin/progress               Authorization: Bearer <admin token>
+//   GET  /api/v1/admin/...                    Authorization: Bearer <admin token> (serve/admin_api.h)
 //   GET  /, /<file>                           the web/ folder (serve/static_files.h)
 #include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "serve/rate_limit.h"
 #include "serve/session_registry.h"
 
 namespace httplib {
@@ -32,6 +33,8 @@ struct ApiContext {
   std::string stimuli_json;  // GET /api/v1/stimuli, serialised once
   std::optional<std::string> admin_token;  // none: the admin endpoints answer 404
   std::string web_root;
+  RateLimiter* session_starts = nullptr;  // POST /api/v1/sessions per client address; null = no limit
+  std::string stimuli_gzip;  // stimuli_json compressed once (serve/gzip_body.h); "" = send it uncompressed
 };
 
 // Registers the routes, limits and headers on `server`; `ctx` must outlive it.

@@ -15,11 +15,15 @@ static int run(int argc, char** argv) {
   app.add_option("--stimuli", o.stimuli, "stimulus-set file or built-in set name")->capture_default_str();
   app.add_option("--config", o.config_path, "study configuration JSON, with its `online` object")
       ->default_str("the paper's study");
-  app.add_option("--db", o.db_dir, "folder of the session databases, one per participant (created if missing)");
+  app.add_option("--db", o.db_dir, "folder of the session databases, one per participant (created if missing), or a postgresql:// URL of one database for every session");
   app.add_option("--listen", o.listen, "HOST:PORT to listen on (port 0: a free one, printed)")->capture_default_str();
   app.add_option("--admin-token-file", o.admin_token_file, "file holding the admin token (GET /api/v1/admin/progress)");
   app.add_option("--web", o.web_dir, "folder of the browser client")->default_str("the installed web/");
   app.add_option("--threads", o.threads, "request threads")->capture_default_str();
+  app.add_option("--idle-timeout", o.idle_timeout_s, "seconds without a request before a session leaves memory (it resumes)")
+      ->capture_default_str();
+  app.add_option("--session-rate", o.session_rate, "session starts per minute per client address (0: no limit)")
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

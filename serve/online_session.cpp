@@ -233,12 +233,21 @@ void OnlineSession::finish() {
   core_.reset();
 }
 
-void OnlineSession::stop() {
+ApiReply OnlineSession::page_event(const std::string& kind, nlohmann::json detail) {
+  std::lock_guard<std::mutex> g(m_);
+  if (!core_ || core_->scheduler.finished()) return api_error(409, "finished", "the session has ended");
+  detail["screen_id"] = screen_id();
+  if (Status s = core_->log.event({now_, schema::utc_now_iso8601(), kind, detail.dump()}); !s)
+    return api_error(503, "storage", "the event could not be saved: " + s.error().to_string());
+  return {200, {{"kind", kind}, {"t_s", now_}}};
+}
+
+void OnlineSession::stop(const std::string& detail) {
   std::lock_guard<std::mutex> g(m_);
   if (!core_) return;
   // Not the scheduler's abort: the attempt on screen is not ended, so the
   // page's answer to it still counts after a restart.
-  core_->db.append_event({now_, schema::utc_now_iso8601(), "server_stop", "plm-serve stopped"});
+  core_->db.append_event({now_, schema::utc_now_iso8601(), "server_stop", detail});
   core_->db.set_status(schema::SessionStatus::aborted, schema::utc_now_iso8601());
   status_ = schema::SessionStatus::aborted;
   end_ = {{"kind", "end"}, {"screen_id", "end"}, {"status", "aborted"}, {"text", ""}};

@@ -58,8 +58,12 @@ class OnlineSession {
   // Feeds one reported attempt to the scheduler; answers the recorded attempt
   // (200), or 409 when it is not the trial attempt being shown.
   ApiReply submit(const AttemptReport& report);
-  // The server stops: a running session is recorded as aborted (resumable).
-  void stop();
+  // The server stops (or evicts the session): a running session is recorded
+  // as aborted (resumable), with event server_stop and `detail`.
+  void stop(const std::string& detail = "plm-serve stopped");
+  // Records an event the page reported (serve/page_events.h) at the session
+  // clock now, `detail` completed with the screen shown; 409 once ended.
+  ApiReply page_event(const std::string& kind, nlohmann::json detail);
   SessionSummary summary();
   bool finished();
 

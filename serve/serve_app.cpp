@@ -5,13 +5,17 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <filesystem>
 #include <fstream>
 #include <ostream>
 #include <thread>
 
+#include "schema/pg_session_db.h"
+#include "serve/gzip_body.h"
 #include "serve/http_api.h"
 #include "serve/secret.h"
 #include "serve/stimulus_payload.h"
@@ -37,6 +41,14 @@ std::optional<std::string> session_folder_problem(const std::string& dir) {
   const fs::path probe = fs::path(dir) / (".plm-serve-probe-" + std::to_string(getpid()));
   { std::ofstream f(probe); if (!f) return dir + ": the session folder is not writable"; }
   fs::remove(probe, ec);
+  return std::nullopt;
+}
+
+// --db: a postgresql:// URL names the database of every session (reachable,
+// its schema brought to this build's, as several servers may share it); else the folder.
+std::optional<std::string> session_storage_problem(const std::string& db) {
+  if (!schema::is_postgresql_url(db)) return session_folder_problem(db);
+  if (auto s = schema::PgSessionDb::prepare(db); !s) return "--db " + s.error().to_string();
   return std::nullopt;
 }
 
@@ -73,6 +85,40 @@ sigset_t block_stop_signals() {
   return set;
 }
 
+// Evicts idle sessions and forgets idle client addresses, a few times per idle time, until stopped.
+class Sweeper {
+ public:
+  Sweeper(SessionRegistry& registry, RateLimiter& limiter, double idle_s)
+      : idle_(std::chrono::duration_cast<SessionRegistry::Clock::duration>(std::chrono::duration<double>(idle_s))),
+        period_(std::clamp(idle_ / 4, SessionRegistry::Clock::duration(std::chrono::milliseconds(100)),
+                           SessionRegistry::Clock::duration(std::chrono::seconds(10)))),
+        thread_([this, &registry, &limiter] { run(registry, limiter); }) {}
+  ~Sweeper() {
+    {
+      std::lock_guard<std::mutex> g(m_);
+      stopping_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+
+ private:
+  void run(SessionRegistry& registry, RateLimiter& limiter) {
+    std::unique_lock<std::mutex> lk(m_);
+    while (!cv_.wait_for(lk, period_, [this] { return stopping_; })) {
+      lk.unlock();
+      registry.evict_idle(idle_);
+      limiter.forget_idle();
+      lk.lock();
+    }
+  }
+  SessionRegistry::Clock::duration idle_, period_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool stopping_ = false;
+  std::thread thread_;  // last: starts once the rest is set
+};
+
 struct Loaded {
   StudyContext study;
   std::optional<std::string> admin_token;
@@ -94,7 +140,7 @@ std::optional<std::string> load(const ServeOptions& o, Loaded& l) {
     l.study.online = *online;
   }
   l.study.config_path = o.config_path.empty() ? "defaults" : o.config_path;
-  if (auto p = session_folder_problem(o.db_dir)) return *p;
+  if (auto p = session_storage_problem(o.db_dir)) return *p;
   l.study.dir = o.db_dir;
   if (!o.admin_token_file.empty()) {
     auto t = read_admin_token(o.admin_token_file);
@@ -132,6 +178,9 @@ int run_serve(const ServeOptions& o, std::ostream& out, std::ostream& err) {
   if (!parse_listen(o.listen, addr))
     return bad(err, "--listen " + o.listen + ": expected HOST:PORT, e.g. 127.0.0.1:8080 (port 0-65535)");
   if (o.threads < 1 || o.threads > 1024) return bad(err, "--threads: expected 1 to 1024");
+  if (!(o.idle_timeout_s >= 1 && o.idle_timeout_s <= 7 * 86400))
+    return bad(err, "--idle-timeout: expected 1 to 604800 seconds");
+  if (!(o.session_rate >= 0 && o.session_rate <= 1e6)) return bad(err, "--session-rate: expected 0 to 1000000 per minute");
   Loaded l;
   if (auto e = load(o, l)) return bad(err, *e);
   const sigset_t stop_signals = block_stop_signals();
@@ -139,8 +188,10 @@ int run_serve(const ServeOptions& o, std::ostream& out, std::ostream& err) {
 
   SessionRegistry registry(l.study);
   registry.scan_folder();
+  RateLimiter session_starts(o.session_rate, o.session_rate);
   ApiContext ctx{registry, public_study_json(l.study.online, l.study.config.time_limit_s, l.study.config.trials),
-                 stimulus_payload(l.study.set, l.study.config).dump(), l.admin_token, l.web};
+                 stimulus_payload(l.study.set, l.study.config).dump(), l.admin_token, l.web, &session_starts};
+  ctx.stimuli_gzip = gzip_body(ctx.stimuli_json);
   httplib::Server server;
   const int threads = o.threads;
   server.new_task_queue = [threads] { return new httplib::ThreadPool(size_t(threads)); };
@@ -148,6 +199,8 @@ int run_serve(const ServeOptions& o, std::ostream& out, std::ostream& err) {
   const int port = addr.port == 0 ? server.bind_to_any_port(addr.host) : (server.bind_to_port(addr.host, addr.port) ? addr.port : -1);
   if (port <= 0) return bad(err, "--listen " + o.listen + ": cannot listen there (address in use or not this machine's)");
 
+  std::optional<Sweeper> sweeper;
+  sweeper.emplace(registry, session_starts, o.idle_timeout_s);
   std::atomic<bool> listening_done{false};
   std::thread stopper([&] {
     int sig = 0;
@@ -160,12 +213,13 @@ int run_serve(const ServeOptions& o, std::ostream& out, std::ostream& err) {
   });
   const std::string shown_host = addr.host.find(':') != std::string::npos ? "[" + addr.host + "]" : addr.host;
   out << "plm-serve: listening on http://" << shown_host << ":" << port << "/ (stimuli " << l.study.set.name << ", "
-      << l.study.set.walkers.size() << " walkers; sessions in " << o.db_dir << ")" << std::endl;
+      << l.study.set.walkers.size() << " walkers; sessions in " << schema::mask_password(o.db_dir) << ")" << std::endl;
   const bool ok = server.listen_after_bind();
   listening_done.store(true);
   // Wake the stopper if the server ended on its own (else the signal stays pending, blocked).
   pthread_kill(stopper.native_handle(), SIGTERM);
   stopper.join();
+  sweeper.reset();
   registry.stop_all();
   out << "plm-serve: stopped; running sessions recorded as aborted (a participant's next visit resumes them)" << std::endl;
   return ok ? 0 : 1;

@@ -14,6 +14,8 @@ struct ServeOptions {
   std::string admin_token_file;       // "" = no admin endpoints
   std::string web_dir;                // the client's files ("" = installed or source web/)
   int threads = 64;                   // request threads (an open keep-alive connection holds one for up to 2 s)
+  double idle_timeout_s = 1800;       // a session without a request this long leaves memory (its file stays)
+  double session_rate = 60;           // session starts per minute per client address (burst as many); 0 = no limit
 };
 
 // HOST:PORT, with HOST an IPv4 address, "localhost" or a bracketed IPv6 address.

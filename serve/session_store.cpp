@@ -5,6 +5,7 @@
 #include "experiment/counterbalance.h"
 #include "experiment/trial_plan.h"
 #include "plm/version.h"
+#include "schema/pg_session_db.h"
 #include "serve/secret.h"
 #include "stimuli/json_reader.h"
 
@@ -23,10 +24,11 @@ OpenOutcome storage_failure(const InputError& e) { return refuse(500, "storage",
 // A seed for sessions of a study without one (recorded, so the plan can be redrawn).
 long long random_seed() { return static_cast<long long>(std::stoull(random_token().substr(0, 11), nullptr, 16)); }
 
-OpenOutcome resume(const StudyContext& study, const SessionIds& ids, const std::string& path,
+// Resumes the session `d` writes to (a file or a session of the database).
+OpenOutcome resume(const StudyContext& study, const SessionIds& ids, Result<schema::SessionDb> d,
                    experiment::SessionLock lock) {
-  auto d = schema::SessionDb::open_for_append(path);
   if (!d) return storage_failure(d.error());
+  const std::string& path = d->path();
   auto info = d->session();
   if (!info) return storage_failure(info.error());
   if (info->status == schema::SessionStatus::completed)
@@ -71,17 +73,27 @@ OpenOutcome resume(const StudyContext& study, const SessionIds& ids, const std::
   return o;
 }
 
-OpenOutcome create(const StudyContext& study, const SessionIds& ids, const std::string& path,
-                   experiment::SessionLock lock) {
+// The new session's record: its row and plan, drawn as plm-experiment draws
+// them, or why the participant cannot have one.
+struct NewSession {
+  schema::SessionInfo info;
+  experiment::StudyConfig config;
+  std::vector<schema::PlannedScreen> plan;
+};
+
+Result<NewSession> new_session(const StudyContext& study, const SessionIds& ids, std::optional<OpenRefusal>& refusal) {
   experiment::StudyConfig config = study.config;
   auto cb = experiment::assign_counterbalance(config, study.config_path, ids.participant, std::nullopt, std::nullopt);
-  if (!cb) return refuse(403, "not_in_study", cb.error().message);
+  if (!cb) {
+    refusal = OpenRefusal{403, "not_in_study", cb.error().message};
+    return cb.error();
+  }
   const long long seed = *cb ? (*cb)->session_seed : config.seed ? *config.seed : random_seed();
   // Counterbalanced, the recorded configuration keeps the study's seed (as plm-experiment records it).
   config.seed = *cb ? (*cb)->study_seed : seed;
   auto plan = *cb ? experiment::make_counterbalanced_plan(config, study.set.ids(), **cb)
                   : experiment::make_study_plan(config, study.set.ids(), seed);
-  if (!plan) return storage_failure(plan.error());
+  if (!plan) return plan.error();
   schema::SessionInfo info;
   info.uuid = schema::new_uuid();
   info.participant = ids.participant;
@@ -96,7 +108,11 @@ OpenOutcome create(const StudyContext& study, const SessionIds& ids, const std::
   info.stimulus_set_name = study.set.name;
   info.stimulus_set_hash = study.set.hash;
   info.walkers_json = walker_metadata(study.set);
-  auto d = schema::SessionDb::create(path, info, *plan);
+  return NewSession{std::move(info), std::move(config), std::move(*plan)};
+}
+
+// Starts the session `d` was just created with.
+OpenOutcome started(const SessionIds& ids, NewSession made, Result<schema::SessionDb> d, experiment::SessionLock lock) {
   if (!d) return storage_failure(d.error());
   // The platform's study and session ids, as given (parameterised through the schema layer).
   const std::string detail = nlohmann::json{{"study", ids.study}, {"session", ids.session}}.dump();
@@ -104,10 +120,55 @@ OpenOutcome create(const StudyContext& study, const SessionIds& ids, const std::
   OpenOutcome o;
   OpenedSession& s = o.session.emplace();
   s.lock.emplace(std::move(lock));
-  s.info = info;
-  s.config = config;
-  s.plan = *plan;
+  s.info = std::move(made.info);
+  s.config = std::move(made.config);
+  s.plan = std::move(made.plan);
   s.db.emplace(std::move(*d));
+  return o;
+}
+
+OpenOutcome open_file_session(const StudyContext& study, const SessionIds& ids) {
+  const std::string path = session_path(study.dir, ids.participant);
+  auto lock = experiment::SessionLock::acquire(path);
+  if (!lock) return refuse(409, "locked", "the session is open in another process");
+  std::error_code ec;
+  if (fs::exists(path, ec)) return resume(study, ids, schema::SessionDb::open_for_append(path), std::move(*lock));
+  std::optional<OpenRefusal> refusal;
+  auto made = new_session(study, ids, refusal);
+  if (refusal) return refuse(refusal->status, refusal->code, refusal->message);
+  if (!made) return storage_failure(made.error());
+  auto d = schema::SessionDb::create(path, made->info, made->plan);
+  return started(ids, std::move(*made), std::move(d), std::move(*lock));
+}
+
+// The session in the PostgreSQL database: its connection holds the
+// participant's advisory lock for as long as the session runs here, across
+// every plm-serve sharing the database.
+OpenOutcome claim_database_session(const StudyContext& study, const SessionIds& ids) {
+  bool held_elsewhere = false;
+  auto pg = schema::PgSessionDb::claim(study.dir, ids.participant, held_elsewhere);
+  if (held_elsewhere) return refuse(409, "locked", "the session is running in another plm-serve process");
+  if (!pg) return storage_failure(pg.error());
+  auto uuid = pg->find_session();
+  if (!uuid) return storage_failure(uuid.error());
+  if (!uuid->empty()) {
+    pg->attach(*uuid);
+    return resume(study, ids, schema::SessionDb::on_engine(std::make_unique<schema::PgSessionDb>(std::move(*pg))),
+                  experiment::SessionLock::held_by_storage());
+  }
+  std::optional<OpenRefusal> refusal;
+  auto made = new_session(study, ids, refusal);
+  if (refusal) return refuse(refusal->status, refusal->code, refusal->message);
+  if (!made) return storage_failure(made.error());
+  if (auto s = pg->create(made->info, made->plan); !s) return storage_failure(s.error());
+  return started(ids, std::move(*made), schema::SessionDb::on_engine(std::make_unique<schema::PgSessionDb>(std::move(*pg))),
+                 experiment::SessionLock::held_by_storage());
+}
+
+OpenOutcome open_database_session(const StudyContext& study, const SessionIds& ids) {
+  OpenOutcome o = claim_database_session(study, ids);
+  // No folder to write the lab's per-session CSV into: plm-analyze export makes it from the database.
+  if (o.session) o.session->config.session_csv = false;
   return o;
 }
 
@@ -126,12 +187,8 @@ std::string session_path(const std::string& dir, const std::string& participant)
 
 OpenOutcome open_session(const StudyContext& study, const SessionIds& ids) {
   if (!is_participant_id(ids.participant)) return refuse(400, "bad_participant", "invalid participant id");
-  const std::string path = session_path(study.dir, ids.participant);
-  auto lock = experiment::SessionLock::acquire(path);
-  if (!lock) return refuse(409, "locked", "the session is open in another process");
-  std::error_code ec;
-  if (fs::exists(path, ec)) return resume(study, ids, path, std::move(*lock));
-  return create(study, ids, path, std::move(*lock));
+  if (schema::is_postgresql_url(study.dir)) return open_database_session(study, ids);
+  return open_file_session(study, ids);
 }
 
 }  // namespace plm::serve

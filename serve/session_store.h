@@ -1,8 +1,11 @@
 #pragma once
 // Where online sessions live: one session database per participant in the
 // --db folder (DIR/<participant>.sqlite, the lab's format, so plm-analyze DIR
-// reads them), created on the study's plan or resumed where it stopped, each
-// held under the lab's one-writer lock while plm-serve runs it.
+// reads them), or every participant's session in one PostgreSQL database
+// (--db postgresql://..., schema/pg_session_db.h, shared by several servers);
+// created on the study's plan or resumed where it stopped, each held under a
+// one-writer lock while plm-serve runs it (the lab's lock file, or the
+// database's advisory lock).
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,7 +25,7 @@ struct StudyContext {
   experiment::StudyConfig config;
   std::string config_path;  // names the study file in errors
   OnlineConfig online;
-  std::string dir;  // the session folder (--db)
+  std::string dir;  // the session folder (--db), or the postgresql:// URL of the database
 };
 
 // Who a session is for, from the study link's URL parameters.
@@ -62,7 +65,9 @@ struct OpenOutcome {
 
 // Creates the participant's session (plan from the study's design, seed and
 // counterbalancing, exactly as plm-experiment draws it) or resumes the one in
-// DIR: a session left running is marked crashed first, as the lab runner does.
+// DIR or the database: a session left running is marked crashed first, as the
+// lab runner does. Refused 409 `locked`: the participant's session is running
+// in another process (a second plm-serve on the same folder or database).
 // Refused: a completed session, one whose plan is used up, one recorded on
 // another stimulus set or not by plm-serve.
 OpenOutcome open_session(const StudyContext& study, const SessionIds& ids);

@@ -4,7 +4,8 @@
 // (requestAnimationFrame and event.timeStamp share performance.now()'s
 // timeline) and posts each attempt at once, retrying until it is
 // acknowledged. A reload starts the session again from the URL parameters:
-// the server resumes it at the next trial.
+// the server resumes it at the next trial. Focus loss, a hidden tab and
+// leaving full screen are reported as session events.
 'use strict';
 
 (() => {
@@ -111,6 +112,27 @@
       }
       return r;
     }
+  }
+
+  // ---- pauses: focus, visibility, full screen (serve/page_events.h) ----
+  // Each reported with the event's own time stamp (the page clock of the
+  // attempts), so a lab can leave out trials the participant was away from.
+  // Best effort: one try, kept alive through an unload; none before the
+  // session exists (so full screen entered at the consent is not recorded).
+  function reportEvent(kind, t_ms) {
+    if (!state.token) return;
+    fetch('/api/v1/sessions/' + state.token + '/events', {
+      method: 'POST', headers: { 'Content-Type': 'application/json' }, cache: 'no-store', keepalive: true,
+      body: JSON.stringify({ kind, t_ms: Math.max(0, t_ms) }),
+    }).catch(() => { /* offline: the pause goes unrecorded */ });
+  }
+  function watchPauses() {
+    window.addEventListener('blur', (ev) => reportEvent('focus_lost', ev.timeStamp));
+    window.addEventListener('focus', (ev) => reportEvent('focus_gained', ev.timeStamp));
+    document.addEventListener('visibilitychange', (ev) =>
+      reportEvent(document.visibilityState === 'hidden' ? 'page_hidden' : 'page_visible', ev.timeStamp));
+    document.addEventListener('fullscreenchange', (ev) =>
+      reportEvent(document.fullscreenElement ? 'fullscreen_enter' : 'fullscreen_exit', ev.timeStamp));
   }
 
   // ---- the attempt not yet acknowledged survives a reload ----
@@ -288,6 +310,7 @@
                       renderer: String(state.renderer.renderer || '').slice(0, 200) };
     let first = await startSession();
     if (!first) return;
+    watchPauses();
     // An answer a reload interrupted goes in first (or is found recorded already).
     const pending = loadPending();
     if (pending) {

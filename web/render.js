@@ -1,104 +1,70 @@
-// plm-serve client: the 2x2 grid of walkers in WebGL2. Each walker is a
-// capsule figure (a cylinder and two spheres per bone) posed from the loop
-// frames the server computed (GET /api/v1/stimuli: joint and end-site
-// positions in metres, Y up, the figure facing +Z), lit as wood under a key
-// and a fill light, on a floor disc, seen through the study's camera.
+// plm-serve client: the 2x2 grid of walkers in WebGL2, drawn as the lab
+// draws it (experiment/gl/mannequin_renderer.cpp, screen_painter.cpp). The
+// server sends the lab's wooden mannequin as data (GET /api/v1/stimuli,
+// serve/stimulus_payload.h): its unit meshes, its parts (tapered limb
+// segments, ellipsoids on joints), the light and the lab's own GLSL shaders;
+// this file only places the parts on each frame's joint poses, as
+// build_mannequin_instances() in experiment/mannequin_model.cpp does, and
+// draws them through the study's camera. No second build toolchain: the
+// figure is the same by construction, and tests/serve/browser_test compares
+// the two renderers' images.
 'use strict';
 
 const PlmRender = (() => {
-  const VS = `#version 300 es
-in vec3 a_pos;
-in vec3 a_nrm;
-uniform mat4 u_vp;
-uniform vec3 u_a, u_b;
-uniform float u_r;
-uniform int u_kind;  // 0 cylinder from u_a to u_b, 1 sphere at u_a, 2 floor disc under u_a
-out vec3 v_n, v_w;
-void main() {
-  vec3 p, n;
-  if (u_kind == 0) {
-    vec3 d = u_b - u_a;
-    float len = max(length(d), 1e-6);
-    vec3 y = d / len;
-    vec3 t = abs(y.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
-    vec3 x = normalize(cross(t, y));
-    vec3 z = cross(x, y);
-    p = u_a + x * (a_pos.x * u_r) + y * (a_pos.y * len) + z * (a_pos.z * u_r);
-    n = x * a_nrm.x + y * a_nrm.y + z * a_nrm.z;
-  } else if (u_kind == 1) {
-    p = u_a + a_pos * u_r;
-    n = a_nrm;
-  } else {
-    p = vec3(u_a.x + a_pos.x * u_r, 0.0, u_a.z + a_pos.z * u_r);
-    n = vec3(0.0, 1.0, 0.0);
-  }
-  v_n = n;
-  v_w = p;
-  gl_Position = u_vp * vec4(p, 1.0);
-}`;
-  const FS = `#version 300 es
-precision mediump float;
-precision highp int;  // u_kind is shared with the vertex shader (highp there)
-in vec3 v_n, v_w;
-uniform vec3 u_color, u_eye;
-uniform int u_kind;
-out vec4 o;
-void main() {
-  if (u_kind == 2) { o = vec4(u_color, 1.0); return; }
-  vec3 n = normalize(v_n);
-  vec3 key = normalize(vec3(0.45, 0.8, 0.55)), fill = normalize(vec3(-0.6, 0.35, -0.3));
-  float d = 0.28 + 0.62 * max(dot(n, key), 0.0) + 0.22 * max(dot(n, fill), 0.0);
-  vec3 h = normalize(key + normalize(u_eye - v_w));
-  float s = 0.18 * pow(max(dot(n, h), 0.0), 28.0);
-  o = vec4(min(u_color * d + vec3(s), vec3(1.0)), 1.0);
-}`;
+  const INSTANCE_FLOATS = 20;  // kInstanceFloats (experiment/mannequin_model.h)
 
+  function decode(b64, Type) {
+    const bin = atob(b64);
+    const bytes = new Uint8Array(bin.length);
+    for (let i = 0; i < bin.length; ++i) bytes[i] = bin.charCodeAt(i);
+    return new Type(bytes.buffer);
+  }
+
+  // The lab's shaders are GLSL 3.30; GLSL ES 3.00 differs only in the
+  // version line and needs a default float precision in fragment shaders.
   function compile(gl, type, src) {
     const s = gl.createShader(type);
-    gl.shaderSource(s, src);
+    gl.shaderSource(s, src.replace(/^#version 330 core\n/, '#version 300 es\nprecision highp float;\n'));
     gl.compileShader(s);
     if (!gl.getShaderParameter(s, gl.COMPILE_STATUS)) throw new Error(gl.getShaderInfoLog(s));
     return s;
   }
 
-  // Unit meshes: cylinder (radius 1, y from 0 to 1), sphere (radius 1), disc (radius 1, in xz).
-  function cylinder(n) {
-    const v = [];
-    for (let i = 0; i < n; ++i) {
-      const a0 = (2 * Math.PI * i) / n, a1 = (2 * Math.PI * (i + 1)) / n;
-      const c0 = Math.cos(a0), s0 = Math.sin(a0), c1 = Math.cos(a1), s1 = Math.sin(a1);
-      const quad = [[c0, 0, s0], [c1, 0, s1], [c1, 1, s1], [c0, 0, s0], [c1, 1, s1], [c0, 1, s0]];
-      for (const [x, y, z] of quad) v.push(x, y, z, x, 0, z);
-    }
-    return new Float32Array(v);
+  function program(gl, vs, fs) {
+    const p = gl.createProgram();
+    gl.attachShader(p, compile(gl, gl.VERTEX_SHADER, vs));
+    gl.attachShader(p, compile(gl, gl.FRAGMENT_SHADER, fs));
+    gl.linkProgram(p);
+    if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(p));
+    return p;
   }
-  function sphere(rings, segs) {
-    const v = [];
-    const at = (r, s) => {
-      const th = (Math.PI * r) / rings, ph = (2 * Math.PI * s) / segs;
-      return [Math.sin(th) * Math.cos(ph), Math.cos(th), Math.sin(th) * Math.sin(ph)];
-    };
-    for (let r = 0; r < rings; ++r)
-      for (let s = 0; s < segs; ++s)
-        for (const p of [at(r, s), at(r + 1, s), at(r + 1, s + 1), at(r, s), at(r + 1, s + 1), at(r, s + 1)])
-          v.push(p[0], p[1], p[2], p[0], p[1], p[2]);
-    return new Float32Array(v);
+
+  // ---- small vector maths (arrays of 3; quaternions [w, x, y, z]) ----
+  const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+  const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+  const norm = (a) => Math.hypot(a[0], a[1], a[2]);
+  const unit = (a) => { const l = norm(a); return [a[0] / l, a[1] / l, a[2] / l]; };
+  // Rotation matrix columns of a unit quaternion.
+  function quatColumns(q) {
+    const [w, x, y, z] = q;
+    return [[1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)],
+            [2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)],
+            [2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)]];
   }
-  function disc(n) {
-    const v = [];
-    for (let i = 0; i < n; ++i) {
-      const a0 = (2 * Math.PI * i) / n, a1 = (2 * Math.PI * (i + 1)) / n;
-      v.push(0, 0, 0, 0, 1, 0, Math.cos(a0), 0, Math.sin(a0), 0, 1, 0, Math.cos(a1), 0, Math.sin(a1), 0, 1, 0);
-    }
-    return new Float32Array(v);
+  const apply = (R, v) => [R[0][0] * v[0] + R[1][0] * v[1] + R[2][0] * v[2],
+                           R[0][1] * v[0] + R[1][1] * v[1] + R[2][1] * v[2],
+                           R[0][2] * v[0] + R[1][2] * v[1] + R[2][2] * v[2]];
+  // Eigen's unitOrthogonal() for 3-vectors.
+  function unitOrthogonal(v) {
+    const small = (a, b) => Math.abs(a) <= Math.abs(b) * 1e-5;
+    if (!small(v[0], v[2]) || !small(v[1], v[2])) { const n = Math.hypot(v[0], v[1]); return [-v[1] / n, v[0] / n, 0]; }
+    const n = Math.hypot(v[2], v[1]);
+    return [0, -v[2] / n, v[1] / n];
   }
 
   function lookAt(eye, target) {
-    const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-    const norm = (a) => { const l = Math.hypot(a[0], a[1], a[2]); return [a[0] / l, a[1] / l, a[2] / l]; };
-    const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-    const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    const f = norm(sub(target, eye)), s = norm(cross(f, [0, 1, 0])), u = cross(s, f);
+    const f = unit(sub(target, eye)), s = unit(cross(f, [0, 1, 0])), u = cross(s, f);
     return [s[0], u[0], -f[0], 0, s[1], u[1], -f[1], 0, s[2], u[2], -f[2], 0, -dot(s, eye), -dot(u, eye), dot(f, eye), 1];
   }
   function perspective(fovDeg, aspect, near, far) {
@@ -110,116 +76,223 @@ void main() {
     for (let c = 0; c < 4; ++c) for (let r = 0; r < 4; ++r) for (let k = 0; k < 4; ++k) o[c * 4 + r] += a[k * 4 + r] * b[c * 4 + k];
     return new Float32Array(o);
   }
+  const rotate3 = (m, v) => [m[0] * v[0] + m[4] * v[1] + m[8] * v[2], m[1] * v[0] + m[5] * v[1] + m[9] * v[2],
+                             m[2] * v[0] + m[6] * v[1] + m[10] * v[2]];
 
-  function decodePositions(b64) {
-    const bin = atob(b64);
-    const bytes = new Uint8Array(bin.length);
-    for (let i = 0; i < bin.length; ++i) bytes[i] = bin.charCodeAt(i);
-    return new Float32Array(bytes.buffer);
+  // ---- the instances of one pose (build_mannequin_instances) ----
+  function putInstance(o, at, R, t, sx, sy, sz, taper, seed, shade) {
+    for (let c = 0; c < 3; ++c) {
+      o[at + 4 * c] = R[c][0]; o[at + 4 * c + 1] = R[c][1]; o[at + 4 * c + 2] = R[c][2]; o[at + 4 * c + 3] = t[c];
+    }
+    o[at + 12] = sx; o[at + 13] = sy; o[at + 14] = sz; o[at + 15] = taper;
+    o[at + 16] = seed; o[at + 17] = shade; o[at + 18] = 0; o[at + 19] = 0;
+  }
+
+  function buildInstances(m, P, Q, floorColour, out) {
+    m.segments.forEach(([from, to, r0, r1, shade], i) => {
+      const d = sub(P[to], P[from]);
+      const len = norm(d);
+      const y = len > 1e-9 ? [d[0] / len, d[1] / len, d[2] / len] : [0, 1, 0];
+      let x = quatColumns(Q[from])[0];
+      const k = dot(x, y);
+      x = [x[0] - k * y[0], x[1] - k * y[1], x[2] - k * y[2]];
+      x = norm(x) < 1e-6 ? unitOrthogonal(y) : unit(x);
+      putInstance(out.cylinder, i * INSTANCE_FLOATS, [x, y, cross(x, y)], P[from], r0, len, r0, r1 / r0, i * 0.61, shade);
+    });
+    m.blobs.forEach(([joint, cx, cy, cz, rx, ry, rz, shade], i) => {
+      const R = quatColumns(Q[joint]);
+      const o = apply(R, [cx, cy, cz]);
+      const c = [P[joint][0] + o[0], P[joint][1] + o[1], P[joint][2] + o[2]];
+      const big = i < m.big_blobs;
+      putInstance(big ? out.sphere : out.ball, (big ? i : i - m.big_blobs) * INSTANCE_FLOATS, R, c, rx, ry, rz, 1,
+                  i * 0.43, shade);
+    });
+    // Floor: the faint disc, a soft shadow under the pelvis and one under each foot that fades as it lifts.
+    let n = 0;
+    const putFloor = (cx, cz, rx, rz, rgb, a, hard) => {
+      const o = out.floor, at = (n++) * INSTANCE_FLOATS;
+      o[at] = cx; o[at + 1] = cz; o[at + 2] = rx; o[at + 3] = rz;
+      o[at + 4] = rgb[0]; o[at + 5] = rgb[1]; o[at + 6] = rgb[2]; o[at + 7] = a; o[at + 8] = hard;
+    };
+    putFloor(0, 0, 0.62, 0.62, floorColour, 0.6, 0.85);
+    const pelvis = P[m.joint.pelvis];
+    putFloor(pelvis[0], pelvis[2], 0.28, 0.24, [0, 0, 0], 0.22, 0);
+    for (const f of [m.joint.foot_l, m.joint.foot_r]) {
+      const o = apply(quatColumns(Q[f]), [0, 0, 0.06]);
+      const lift = Math.min(Math.max(P[f][1] - 0.08, 0), 0.3) / 0.3;
+      putFloor(P[f][0] + o[0], P[f][2] + o[2], 0.09, 0.15, [0, 0, 0], 0.45 * (1 - lift), 0);
+    }
   }
 
   function create(canvas) {
-    const gl = canvas.getContext('webgl2', { antialias: true, alpha: false });
+    // No multisampling: the lab's window has none either.
+    const gl = canvas.getContext('webgl2', { antialias: false, alpha: false });
     if (!gl) return null;
-    const prog = gl.createProgram();
-    gl.attachShader(prog, compile(gl, gl.VERTEX_SHADER, VS));
-    gl.attachShader(prog, compile(gl, gl.FRAGMENT_SHADER, FS));
-    gl.linkProgram(prog);
-    if (!gl.getProgramParameter(prog, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(prog));
-    const u = {};
-    for (const n of ['u_vp', 'u_a', 'u_b', 'u_r', 'u_kind', 'u_color', 'u_eye']) u[n] = gl.getUniformLocation(prog, n);
-    const mesh = (data) => {
-      const vao = gl.createVertexArray();
-      gl.bindVertexArray(vao);
-      const buf = gl.createBuffer();
-      gl.bindBuffer(gl.ARRAY_BUFFER, buf);
-      gl.bufferData(gl.ARRAY_BUFFER, data, gl.STATIC_DRAW);
-      const pos = gl.getAttribLocation(prog, 'a_pos'), nrm = gl.getAttribLocation(prog, 'a_nrm');
-      gl.enableVertexAttribArray(pos);
-      gl.vertexAttribPointer(pos, 3, gl.FLOAT, false, 24, 0);
-      gl.enableVertexAttribArray(nrm);
-      gl.vertexAttribPointer(nrm, 3, gl.FLOAT, false, 24, 12);
-      return { vao, count: data.length / 6 };
-    };
-    const meshes = { cylinder: mesh(cylinder(20)), sphere: mesh(sphere(10, 16)), disc: mesh(disc(40)) };
-    let set = null;
+    let set = null, look = null;
 
     // The study's set and look (the server's stimulus payload).
     function load(payload) {
+      const m = payload.mannequin;
+      const sh = m.shaders;
+      const body = program(gl, sh.body_vertex, sh.body_fragment), floor = program(gl, sh.floor_vertex, sh.floor_fragment);
+      const uniforms = (p, names) => Object.fromEntries(names.map((n) => [n, gl.getUniformLocation(p, n)]));
+      const u = uniforms(body, ['u_view_proj', 'u_view', 'u_key', 'u_fill', 'u_up', 'u_half', 'u_wood_light', 'u_wood_dark']);
+      const light = m.light;
+      gl.useProgram(body);
+      for (const [name, value] of [['u_key_colour', light.key_colour], ['u_fill_colour', light.fill_colour],
+                                   ['u_sky', light.sky], ['u_ground', light.ground]])
+        gl.uniform3fv(gl.getUniformLocation(body, name), value);
+      const mesh = (data, maxInstances) => {
+        const vao = gl.createVertexArray();
+        gl.bindVertexArray(vao);
+        gl.bindBuffer(gl.ARRAY_BUFFER, gl.createBuffer());
+        gl.bufferData(gl.ARRAY_BUFFER, decode(data.vertices, Float32Array), gl.STATIC_DRAW);
+        gl.enableVertexAttribArray(0);
+        gl.vertexAttribPointer(0, 3, gl.FLOAT, false, 24, 0);
+        gl.enableVertexAttribArray(1);
+        gl.vertexAttribPointer(1, 3, gl.FLOAT, false, 24, 12);
+        const indices = decode(data.indices, Uint32Array);
+        gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, gl.createBuffer());
+        gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, indices, gl.STATIC_DRAW);
+        const instances = gl.createBuffer();
+        gl.bindBuffer(gl.ARRAY_BUFFER, instances);
+        for (let a = 0; a < 5; ++a) {
+          gl.enableVertexAttribArray(2 + a);
+          gl.vertexAttribPointer(2 + a, 4, gl.FLOAT, false, INSTANCE_FLOATS * 4, a * 16);
+          gl.vertexAttribDivisor(2 + a, 1);
+        }
+        gl.bindVertexArray(null);
+        return { vao, instances, count: indices.length, data: new Float32Array(maxInstances * INSTANCE_FLOATS),
+                 maxInstances };
+      };
+      const nb = m.blobs.length;
+      const meshes = { sphere: mesh(m.meshes.sphere, m.big_blobs), ball: mesh(m.meshes.ball, nb - m.big_blobs),
+                       cylinder: mesh(m.meshes.cylinder, m.segments.length), floor: mesh(m.meshes.quad, 4) };
+      const joint = {};
+      m.joint_names.forEach((n, i) => { joint[n] = i; });
       const walkers = new Map();
-      for (const w of payload.walkers) walkers.set(w.id, { ...w, xyz: decodePositions(w.positions) });
-      set = { ...payload, walkers };
+      for (const w of payload.walkers) walkers.set(w.id, { ...w, pose: decode(w.pose, Float32Array) });
+      set = { ...payload, walkers, mannequin: { ...m, joint } };
+      look = { body, floor, u, uFloorViewProj: gl.getUniformLocation(floor, 'u_view_proj'), meshes };
     }
 
-    // Point positions of walker `id` at `t` seconds into the trial from start `phase` (fraction of a cycle).
+    // Joint positions and rotations of walker `id` at `t` seconds into the
+    // trial from start `phase` (fraction of a cycle), between the two loop
+    // frames around it (as sample_loop() in stimuli/clip.cpp).
     function pose(id, phase, t) {
       const w = set.walkers.get(id);
-      const n = set.points * 3;
-      const x = (((phase * w.frames + t * w.frame_rate) % w.frames) + w.frames) % w.frames;
-      const i0 = Math.floor(x) % w.frames, i1 = (i0 + 1) % w.frames, a = x - Math.floor(x);
-      const out = new Float32Array(n);
-      for (let k = 0; k < n; ++k) out[k] = (1 - a) * w.xyz[i0 * n + k] + a * w.xyz[i1 * n + k];
-      return out;
-    }
-
-    function drawWalker(p, vp) {
-      const c = set.colours;
-      gl.uniform1i(u.u_kind, 2);
-      gl.uniform3f(u.u_a, p[0], 0, p[2]);
-      gl.uniform1f(u.u_r, 0.45);
-      gl.uniform3fv(u.u_color, c.floor);
-      gl.bindVertexArray(meshes.disc.vao);
-      gl.drawArrays(gl.TRIANGLES, 0, meshes.disc.count);
-      gl.uniform3fv(u.u_color, c.wood);
-      for (const [a, b, r] of set.capsules) {
-        gl.uniform3f(u.u_a, p[a * 3], p[a * 3 + 1], p[a * 3 + 2]);
-        gl.uniform3f(u.u_b, p[b * 3], p[b * 3 + 1], p[b * 3 + 2]);
-        gl.uniform1f(u.u_r, r);
-        gl.uniform1i(u.u_kind, 0);
-        gl.bindVertexArray(meshes.cylinder.vao);
-        gl.drawArrays(gl.TRIANGLES, 0, meshes.cylinder.count);
-        gl.uniform1i(u.u_kind, 1);
-        gl.bindVertexArray(meshes.sphere.vao);
-        for (const q of [a, b]) {
-          gl.uniform3f(u.u_a, p[q * 3], p[q * 3 + 1], p[q * 3 + 2]);
-          gl.drawArrays(gl.TRIANGLES, 0, meshes.sphere.count);
-        }
+      const J = set.mannequin.joints, F = w.frames;
+      const f = (((phase * F + t * w.frame_rate) % F) + F) % F;
+      const i0 = Math.floor(f) % F, i1 = (i0 + 1) % F, a = f - Math.floor(f);
+      const P = [], Q = [];
+      for (let j = 0; j < J; ++j) {
+        const p0 = (i0 * J + j) * 7, p1 = (i1 * J + j) * 7, x = w.pose;
+        P.push([0, 1, 2].map((k) => (1 - a) * x[p0 + k] + a * x[p1 + k]));
+        // Normalised lerp on the shorter arc: frames are 1/120 s apart, where it matches slerp.
+        const s = x[p0 + 3] * x[p1 + 3] + x[p0 + 4] * x[p1 + 4] + x[p0 + 5] * x[p1 + 5] + x[p0 + 6] * x[p1 + 6] < 0 ? -1 : 1;
+        const q = [3, 4, 5, 6].map((k) => (1 - a) * x[p0 + k] + a * s * x[p1 + k]);
+        const l = Math.hypot(...q);
+        Q.push(q.map((c) => c / l));
       }
+      return { P, Q };
     }
 
-    // One frame of a trial: the four walkers `t` seconds after onset, selected quadrants framed.
+    function drawMesh(mesh, count) {
+      gl.bindVertexArray(mesh.vao);
+      gl.bindBuffer(gl.ARRAY_BUFFER, mesh.instances);
+      gl.bufferData(gl.ARRAY_BUFFER, mesh.data, gl.STREAM_DRAW);
+      gl.drawElementsInstanced(gl.TRIANGLES, mesh.count, gl.UNSIGNED_INT, 0, count);
+    }
+
+    // One walker in viewport (x, y, w, h) as MannequinRenderer::draw().
+    function drawWalker(p, x, y, w, h) {
+      const c = set.colours, cam = set.camera, L = look, m = set.mannequin;
+      buildInstances(m, p.P, p.Q, c.floor, { sphere: L.meshes.sphere.data, ball: L.meshes.ball.data,
+                                             cylinder: L.meshes.cylinder.data, floor: L.meshes.floor.data });
+      gl.viewport(x, y, w, h);
+      const yaw = (cam.yaw_deg * Math.PI) / 180;
+      const eye = [cam.distance_m * Math.sin(yaw), cam.height_m, cam.distance_m * Math.cos(yaw)];
+      const view = lookAt(eye, [0, cam.target_height_m, 0]);
+      const viewProj = multiply(perspective(cam.fov_deg, w / h, 0.1, 50), view);
+      // Key light high in front of the figure, from the camera's left; fill low from the right.
+      const key = unit(rotate3(view, unit(m.light.key_direction)));
+      const fill = unit(rotate3(view, unit(m.light.fill_direction)));
+      const up = rotate3(view, [0, 1, 0]);
+      const half = unit([key[0], key[1], key[2] + 1]);
+
+      // Floor first, blended, without depth writes, so feet always stand on it.
+      gl.disable(gl.DEPTH_TEST);
+      gl.disable(gl.CULL_FACE);
+      gl.enable(gl.BLEND);
+      gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
+      gl.useProgram(L.floor);
+      gl.uniformMatrix4fv(L.uFloorViewProj, false, viewProj);
+      drawMesh(L.meshes.floor, 4);
+      gl.disable(gl.BLEND);
+
+      gl.enable(gl.DEPTH_TEST);
+      gl.depthFunc(gl.LESS);
+      gl.enable(gl.CULL_FACE);
+      gl.cullFace(gl.BACK);
+      gl.frontFace(gl.CCW);
+      gl.useProgram(L.body);
+      gl.uniformMatrix4fv(L.u.u_view_proj, false, viewProj);
+      gl.uniformMatrix4fv(L.u.u_view, false, new Float32Array(view));
+      gl.uniform3fv(L.u.u_key, key);
+      gl.uniform3fv(L.u.u_fill, fill);
+      gl.uniform3fv(L.u.u_up, up);
+      gl.uniform3fv(L.u.u_half, half);
+      gl.uniform3fv(L.u.u_wood_light, c.wood_light);
+      gl.uniform3fv(L.u.u_wood_dark, c.wood_dark);
+      // Big torso parts first: early depth testing then skips what they hide.
+      drawMesh(L.meshes.sphere, L.meshes.sphere.maxInstances);
+      drawMesh(L.meshes.cylinder, L.meshes.cylinder.maxInstances);
+      drawMesh(L.meshes.ball, L.meshes.ball.maxInstances);
+      gl.bindVertexArray(null);
+      gl.disable(gl.CULL_FACE);
+      gl.disable(gl.DEPTH_TEST);
+    }
+
+    function clearRect(x, y, w, h, rgb) {
+      gl.scissor(x, y, w, h);
+      gl.clearColor(rgb[0], rgb[1], rgb[2], 1);
+      gl.clear(gl.COLOR_BUFFER_BIT);
+    }
+
+    // One frame of a trial: the four walkers `t` seconds after onset,
+    // selected quadrants framed (ScreenPainter::draw_grid).
     function draw(trial, t, selected) {
       const dpr = window.devicePixelRatio || 1;
       const w = Math.round(canvas.clientWidth * dpr), h = Math.round(canvas.clientHeight * dpr);
       if (canvas.width !== w || canvas.height !== h) { canvas.width = w; canvas.height = h; }
-      const c = set.colours, cam = set.camera;
-      gl.useProgram(prog);
-      gl.enable(gl.SCISSOR_TEST);
-      gl.enable(gl.DEPTH_TEST);
-      gl.disable(gl.CULL_FACE);  // depth testing alone hides the far sides; the meshes are tiny
-      const yaw = (cam.yaw_deg * Math.PI) / 180;
-      const eye = [cam.distance_m * Math.sin(yaw), cam.height_m, cam.distance_m * Math.cos(yaw)];
-      gl.uniform3fv(u.u_eye, eye);
-      const qw = Math.floor(w / 2), qh = Math.floor(h / 2), border = Math.max(4, Math.round(6 * dpr));
-      for (let pos = 0; pos < 4; ++pos) {
+      const c = set.colours;
+      gl.disable(gl.SCISSOR_TEST);
+      gl.viewport(0, 0, w, h);
+      gl.clearColor(c.background[0], c.background[1], c.background[2], 1);
+      gl.clearDepth(1);
+      gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+      const border = Math.max(4, Math.floor(h / 120));
+      const qw = Math.floor(w / 2), qh = Math.floor(h / 2);
+      const rects = [0, 1, 2, 3].map((pos) => {
         // GL's origin is bottom-left, position 0 is top-left; odd sizes leave no gap between quadrants.
-        const x = pos % 2 ? qw : 0, y = pos < 2 ? qh : 0;
-        const vw = pos % 2 ? w - qw : qw, vh = pos < 2 ? h - qh : qh;
-        gl.scissor(x, y, vw, vh);
-        gl.clearColor(...(selected[pos] ? c.selection : c.background), 1);
-        gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
-        if (selected[pos]) {
-          gl.scissor(x + border, y + border, vw - 2 * border, vh - 2 * border);
-          gl.clearColor(...c.background, 1);
-          gl.clear(gl.COLOR_BUFFER_BIT);
-        }
-        gl.viewport(x, y, vw, vh);
+        const col = pos % 2, top = pos < 2;
+        return [col ? qw : 0, top ? qh : 0, col ? w - qw : qw, top ? h - qh : qh];
+      });
+      gl.enable(gl.SCISSOR_TEST);
+      rects.forEach(([x, y, rw, rh], pos) => {
+        if (!selected[pos]) return;
+        clearRect(x, y, rw, border, c.selection);
+        clearRect(x, y + rh - border, rw, border, c.selection);
+        clearRect(x, y + border, border, rh - 2 * border, c.selection);
+        clearRect(x + rw - border, y + border, border, rh - 2 * border, c.selection);
+      });
+      gl.disable(gl.SCISSOR_TEST);
+      rects.forEach(([x, y, rw, rh], pos) => {
         const p = pose(trial.walkers[pos], trial.phases[pos], t);
-        // The camera looks at the walker's own vertical axis (walk in place: near the origin).
-        const vp = multiply(perspective(cam.fov_deg, vw / vh, 0.05, 50), lookAt(eye, [0, cam.target_height_m, 0]));
-        gl.uniformMatrix4fv(u.u_vp, false, vp);
-        drawWalker(p, vp);
-      }
+        // A selected walker is drawn inside its frame, as in the lab.
+        if (selected[pos]) drawWalker(p, x + border, y + border, rw - 2 * border, rh - 2 * border);
+        else drawWalker(p, x, y, rw, rh);
+      });
     }
 
     // Screen position (0..3) under a point in CSS pixels of the canvas.

@@ -2,18 +2,19 @@
 // Draws the neutral wooden mannequin (plm::mannequin_skeleton()) in one
 // viewport: tapered limb segments, joint spheres and ellipsoid head, chest,
 // pelvis, hands and feet, shaded as varnished wood under a soft key/fill
-// light, standing on a faint floor disc with soft contact shadows.
+// light, standing on a faint floor disc with soft contact shadows. The parts,
+// meshes, light and shaders are experiment/mannequin_model.h (no GL there),
+// which plm-serve sends to the browser too.
 // Needs a current OpenGL 3.3 core context for every call but the free
 // functions; one instance per context.
 #include <array>
 #include <vector>
 
+#include "experiment/mannequin_model.h"
 #include "stimuli/forward_kinematics.h"
 #include "stimuli/result.h"
 
 namespace plm {
-
-using Rgb = std::array<float, 3>;  // display colour, each in [0, 1]
 
 // Orbit camera looking at the walker (who faces +Z, stands on y = 0).
 struct ViewCamera {
@@ -91,11 +92,9 @@ class MannequinRenderer {
 
   unsigned body_program_ = 0, floor_program_ = 0;
   Mesh sphere_, ball_, cylinder_, quad_;
-  // Per-instance data, 20 floats each; sized once in init(), refilled per draw.
-  std::vector<float> sphere_data_, ball_data_, cylinder_data_, floor_data_;
-  int sphere_count_ = 0, ball_count_ = 0, cylinder_count_ = 0, floor_count_ = 0;
+  // Per-instance data (experiment/mannequin_model.h), refilled per draw.
+  MannequinInstances instances_;
   Rgb floor_colour_{};
-  std::vector<float> sphere_vertices_, ball_vertices_, cylinder_vertices_;  // unit meshes, 6 floats each
   std::vector<Vec3> standing_points_;
   // Uniform locations.
   int u_view_proj_ = -1, u_view_ = -1, u_key_ = -1, u_fill_ = -1, u_up_ = -1, u_wood_light_ = -1,

@@ -32,8 +32,8 @@ MannequinLook look_from(const StudyConfig& config) {
   look.background = to_float(config.colours.background);
   look.floor = to_float(config.colours.floor);
   // Light and dark wood around the configured mean colour: the grain's range.
-  look.wood_light = scaled(config.colours.wood, 1.12);
-  look.wood_dark = scaled(config.colours.wood, 0.80);
+  look.wood_light = wood_light_of(config.colours.wood);
+  look.wood_dark = wood_dark_of(config.colours.wood);
   return look;
 }
 

@@ -14,7 +14,7 @@ if(TARGET plm-analyze)
 endif()
 
 # The report rendered by a real browser; label "browser" (skips without chromium).
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.cpp)
+if(PLM_BUILD_E2E_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.cpp)
   add_executable(analysis_browser_tests ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.cpp
                  ${CMAKE_CURRENT_SOURCE_DIR}/sim_study.cpp)
   target_link_libraries(analysis_browser_tests PRIVATE plm_test_common plm_test_png plm_analysis)

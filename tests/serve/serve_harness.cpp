@@ -5,8 +5,13 @@
 #include <sys/socket.h>
 #include <sys/time.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <set>
+
+#include "stimuli/procedural_walker.h"
 
 namespace serve_test {
 
@@ -43,11 +48,21 @@ int raw_request(int port, const std::string& request) {
   return status;
 }
 
+HttpReply SimulatedParticipant::timed(const std::string& method, const std::string& path, const nlohmann::json& body) {
+  const auto t0 = std::chrono::steady_clock::now();
+  HttpReply r = method == "GET" ? get(port_, path) : post(port_, path, body);
+  if (r.status == 0) return r;
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  latencies_ms_.push_back(ms);
+  if (path == "/api/v1/sessions") start_latencies_ms_.push_back(ms);
+  return r;
+}
+
 bool SimulatedParticipant::start_session() {
   for (int i = 0; i < 400; ++i) {
-    HttpReply r = post(port_, "/api/v1/sessions",
-                       {{"participant", id_}, {"study", "STUDY-1"}, {"session", "S-" + id_},
-                        {"display", {{"width", 1920}, {"height", 1080}, {"refresh_hz", 60.0}, {"renderer", "test"}}}});
+    HttpReply r = timed("POST", "/api/v1/sessions",
+                        {{"participant", id_}, {"study", "STUDY-1"}, {"session", "S-" + id_},
+                         {"display", {{"width", 1920}, {"height", 1080}, {"refresh_hz", 60.0}, {"renderer", "test"}}}});
     if (r.status == 200 || r.status == 201) {
       token_ = r.body["token"];
       screen_ = r.body["screen"];
@@ -67,7 +82,7 @@ HttpReply SimulatedParticipant::with_retry(const std::string& method, const std:
                                            const nlohmann::json& body) {
   for (int i = 0; i < 400; ++i) {
     const std::string path = "/api/v1/sessions/" + token_ + "/" + what;
-    HttpReply r = method == "GET" ? get(port_, path) : post(port_, path, body);
+    HttpReply r = timed(method, path, body);
     if (r.status == 404 && r.body.value("error", "") == "unknown_session") {
       // The server restarted: start (resume) the session again, then retry.
       if (!start_session()) return r;
@@ -121,6 +136,7 @@ bool SimulatedParticipant::run(int max_attempts) {
         }
         for (const auto& b : acked_) duplicates_ += b.practice == a.practice && b.trial == a.trial && b.attempt == a.attempt;
         acked_.push_back(a);
+        if (ack_counter_) ++*ack_counter_;
         if (pause_ms_ > 0) std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms_));
         r = with_retry("GET", "screen", nullptr);
         if (r.status != 200) return false;
@@ -137,6 +153,52 @@ bool SimulatedParticipant::run(int max_attempts) {
     screen_ = r.body;
   }
   return false;
+}
+
+plm::experiment::SimulatedObserver style_observer(long long seed) {
+  static const plm::StimulusSet set = *plm::open_stimulus_set("default21");
+  static const plm::experiment::ObserverConfig config = *plm::experiment::load_observer_config(
+      std::string(PLM_SOURCE_DIR) + "/experiment/observers/default21-style-observer.json");
+  return *plm::experiment::SimulatedObserver::create(config, set, seed);
+}
+
+std::vector<plm::schema::AttemptRecord> recorded_attempts(const std::string& db) {
+  auto d = plm::schema::SessionDb::open_read_only(db);
+  if (!d) return {};
+  auto a = d->attempts();
+  return a ? *a : std::vector<plm::schema::AttemptRecord>{};
+}
+
+int answered_trials(const std::vector<plm::schema::AttemptRecord>& a) {
+  int n = 0;
+  for (const auto& x : a) n += !x.practice && x.outcome == plm::schema::Outcome::answered;
+  return n;
+}
+
+int unrecorded(const std::vector<Acknowledged>& acked, const std::vector<plm::schema::AttemptRecord>& rec) {
+  int missing = 0;
+  for (const auto& a : acked) {
+    bool same = false;
+    for (const auto& r : rec)
+      if (r.practice == a.practice && r.trial == a.trial && r.attempt == a.attempt)
+        same = plm::schema::to_string(r.outcome) == a.outcome && r.chosen_1 == a.chosen_1 && r.chosen_2 == a.chosen_2;
+    missing += !same;
+  }
+  return missing;
+}
+
+int recorded_twice(const std::vector<plm::schema::AttemptRecord>& rec) {
+  std::set<std::tuple<bool, int, int>> keys;
+  int twice = 0;
+  for (const auto& r : rec) twice += !keys.insert({r.practice, r.trial, r.attempt}).second;
+  return twice;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t rank = size_t(std::ceil(q * double(v.size())));
+  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
 }
 
 }  // namespace serve_test

@@ -20,6 +20,7 @@
 
 #include "experiment/observer.h"
 #include "process.h"
+#include "schema/session_db.h"
 // Last: it pulls in <resolv.h>, whose _res macro breaks Eigen's headers.
 #include <httplib.h>
 
@@ -167,11 +168,18 @@ class SimulatedParticipant {
   int retries() const { return retries_; }
   // Think time between a trial's answer and the next request, so a test can act mid-session.
   void set_pause_ms(int ms) { pause_ms_ = ms; }
+  // Wall-clock milliseconds of every request the server answered (load tests, benchmarks).
+  const std::vector<double>& latencies_ms() const { return latencies_ms_; }
+  // Of those, the session starts (POST /api/v1/sessions: creations and resumes).
+  const std::vector<double>& start_latencies_ms() const { return start_latencies_ms_; }
+  // Counts each acknowledged attempt in `*c` too (shared by many participants).
+  void count_acknowledged_in(std::atomic<int>* c) { ack_counter_ = c; }
 
  private:
   bool start_session();
   HttpReply with_retry(const std::string& method, const std::string& path, const nlohmann::json& body);
   nlohmann::json attempt_report(const nlohmann::json& screen);
+  HttpReply timed(const std::string& method, const std::string& path, const nlohmann::json& body);
 
   std::string id_;
   plm::experiment::SimulatedObserver observer_;
@@ -181,6 +189,24 @@ class SimulatedParticipant {
   std::vector<Acknowledged> acked_;
   double clock_ms_ = 1000;
   int counter_ = 0, duplicates_ = 0, retries_ = 0, pause_ms_ = 0;
+  std::vector<double> latencies_ms_, start_latencies_ms_;
+  std::atomic<int>* ack_counter_ = nullptr;
 };
+
+// ---- shared by the load test, the admin and equality tests and the benchmark ----
+
+// The lab's default21-style observer (experiment/observers/) with its own seed.
+plm::experiment::SimulatedObserver style_observer(long long seed);
+// A session file's attempts read through the schema layer (empty when unreadable).
+std::vector<plm::schema::AttemptRecord> recorded_attempts(const std::string& db);
+// Answered real (not practice) trials.
+int answered_trials(const std::vector<plm::schema::AttemptRecord>& a);
+// Acknowledged attempts missing from the record or recorded with another
+// outcome or pair (0 = every acknowledged answer is stored as acknowledged).
+int unrecorded(const std::vector<Acknowledged>& acked, const std::vector<plm::schema::AttemptRecord>& rec);
+// Trial attempts recorded more than once.
+int recorded_twice(const std::vector<plm::schema::AttemptRecord>& rec);
+// The q-quantile (0..1) of `v` (nearest rank); 0 when empty.
+double quantile(std::vector<double> v, double q);
 
 }  // namespace serve_test

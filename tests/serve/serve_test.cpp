@@ -313,3 +313,49 @@ TEST(ServeLoad, TwentyConcurrentParticipantsComplete) {
 }
 
 }  // namespace
+
+namespace {
+
+// The stimuli answer (2.2 MB) is compressed once at start-up: gzip where the
+// browser accepts it, never per request (brotli, what browsers ask for
+// behind HTTPS, took 26 s of CPU for each page load).
+TEST(ServeStimuli, AnswerIsGzipCompressedOnceAndNeverBrotli) {
+  const std::string dir = temp_dir("stimuli-gzip");
+  ServerProcess server(dir, serve_args(dir, write_study(dir)));
+  ASSERT_TRUE(server.start()) << server.stderr_text();
+  auto fetch = [&](const std::string& accept) {
+    httplib::Client c = client(server.port());
+    c.set_decompress(false);  // the bytes as sent
+    httplib::Headers h;
+    if (!accept.empty()) h.emplace("Accept-Encoding", accept);
+    auto r = c.Get("/api/v1/stimuli", h);
+    EXPECT_TRUE(r && r->status == 200);
+    return r ? std::pair{r->get_header_value("Content-Encoding"), r->body} : std::pair{std::string("?"), std::string()};
+  };
+  const auto [plain_enc, plain] = fetch("identity");
+  EXPECT_EQ(plain_enc, "");
+  const auto body = nlohmann::json::parse(plain, nullptr, false);
+  ASSERT_FALSE(body.is_discarded());
+  EXPECT_EQ(body["walkers"].size(), 21u);
+  for (const std::string accept : {"gzip, deflate, br", "br;q=1.0, gzip;q=0.8"}) {
+    const auto [enc, bytes] = fetch(accept);
+    EXPECT_EQ(enc, "gzip") << accept;
+    ASSERT_GE(bytes.size(), 2u);
+    EXPECT_EQ(static_cast<unsigned char>(bytes[0]), 0x1f) << accept;
+    EXPECT_EQ(static_cast<unsigned char>(bytes[1]), 0x8b) << accept;
+    EXPECT_LT(bytes.size(), plain.size() * 3 / 4) << accept;  // base64 floats: about 73 %
+  }
+  // Brotli only, or gzip refused: the plain body, not compressed per request.
+  for (const std::string accept : {"br", "gzip;q=0, br"}) {
+    const auto [enc, bytes] = fetch(accept);
+    EXPECT_EQ(enc, "") << accept;
+    EXPECT_EQ(bytes, plain) << accept;
+  }
+  // A client that decompresses gets the same JSON from the gzip answer.
+  httplib::Client c = client(server.port());
+  auto r = c.Get("/api/v1/stimuli", httplib::Headers{{"Accept-Encoding", "gzip"}});
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->body, plain);
+}
+
+}  // namespace
