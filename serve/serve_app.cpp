@@ -189,9 +189,9 @@ int run_serve(const ServeOptions& o, std::ostream& out, std::ostream& err) {
   SessionRegistry registry(l.study);
   registry.scan_folder();
   RateLimiter session_starts(o.session_rate, o.session_rate);
+  const std::string stimuli = stimulus_payload(l.study.set, l.study.config).dump();
   ApiContext ctx{registry, public_study_json(l.study.online, l.study.config.time_limit_s, l.study.config.trials),
-                 stimulus_payload(l.study.set, l.study.config).dump(), l.admin_token, l.web, &session_starts};
-  ctx.stimuli_gzip = gzip_body(ctx.stimuli_json);
+                 stimuli, l.admin_token, l.web, &session_starts, gzip_body(stimuli)};
   httplib::Server server;
   const int threads = o.threads;
   server.new_task_queue = [threads] { return new httplib::ThreadPool(size_t(threads)); };
