@@ -85,7 +85,8 @@ class ServerProcess {
     pid_ = -1;
     return rc;
   }
-  int port() const { return port_; }
+  // A reference: a SimulatedParticipant keeps it and follows a restart's new port.
+  const int& port() const { return port_; }
   std::string stderr_text() const { return read_file(err_); }
   std::string stdout_text() const { return read_file(out_); }
 
