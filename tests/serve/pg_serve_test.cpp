@@ -17,20 +17,8 @@
 namespace {
 
 using namespace serve_test;
-using plm::experiment::SimulatedObserver;
 using plm::schema::AttemptRecord;
 
-const plm::StimulusSet& default21() {
-  static const plm::StimulusSet set = *plm::open_stimulus_set("default21");
-  return set;
-}
-
-SimulatedObserver observer(long long seed) {
-  auto c = plm::experiment::load_observer_config(std::string(PLM_SOURCE_DIR) +
-                                                 "/experiment/observers/default21-style-observer.json");
-  EXPECT_TRUE(c) << c.error().to_string();
-  return *SimulatedObserver::create(*c, default21(), seed);
-}
 
 // A fixed seed: the same participant gets the same screens on every server.
 std::string seeded_study(const std::string& dir, int trials = 63) { return write_study(dir, trials, "\"seed\": 7, "); }
@@ -120,7 +108,7 @@ TEST_F(PgServe, SessionsRunCreateAnswerResumeAndCompletedIsRefused) {
   ASSERT_TRUE(server.start()) << server.stderr_text();
   EXPECT_NE(server.stdout_text().find("sessions in postgresql:///plm?host="), std::string::npos) << server.stdout_text();
   int port = server.port();
-  SimulatedParticipant p("P01", observer(11), port);
+  SimulatedParticipant p("P01", style_observer(11), port);
   ASSERT_TRUE(p.run(25));
   auto mid = recorded(url_, "P01");
   ASSERT_TRUE(mid);
@@ -140,7 +128,7 @@ TEST_F(PgServe, SessionsRunCreateAnswerResumeAndCompletedIsRefused) {
   ASSERT_TRUE(done);
   EXPECT_EQ(done->info.status, plm::schema::SessionStatus::completed);
   EXPECT_EQ(done->info.mode, "online");
-  EXPECT_EQ(done->info.stimulus_set_hash, default21().hash);
+  EXPECT_EQ(done->info.stimulus_set_hash, default21_set().hash);
   EXPECT_EQ(done->info.gl_vendor, "browser");
   EXPECT_EQ(answered(done->attempts), 63);
   EXPECT_EQ(done->attempts.size(), p.acknowledged().size());
@@ -171,7 +159,7 @@ TEST_F(PgServe, KillNineMidSessionKeepsEveryAcknowledgedAttemptOnce) {
   const int port = server.port();
   std::vector<std::unique_ptr<SimulatedParticipant>> ps;
   for (int i = 0; i < 3; ++i) {
-    ps.push_back(std::make_unique<SimulatedParticipant>("K" + std::to_string(i), observer(100 + i), port));
+    ps.push_back(std::make_unique<SimulatedParticipant>("K" + std::to_string(i), style_observer(100 + i), port));
     ASSERT_TRUE(ps.back()->run(20));
   }
   EXPECT_EQ(server.kill_now(SIGKILL), 128 + SIGKILL);
@@ -218,7 +206,7 @@ TEST_F(PgServe, ADatabaseRestartMidSessionIsReconnectedAndLosesNothing) {
   const std::string dir = temp_dir("pg-restart");
   ServerProcess server(dir, serve_args(url_, seeded_study(dir)));
   ASSERT_TRUE(server.start()) << server.stderr_text();
-  SimulatedParticipant p("R01", observer(21), server.port());
+  SimulatedParticipant p("R01", style_observer(21), server.port());
   ASSERT_TRUE(p.run(15));
   ASSERT_TRUE(cluster_.restart());
   ASSERT_TRUE(p.run()) << p.end_screen().dump();
@@ -247,7 +235,7 @@ TEST_F(PgServe, TwoServersOnOneDatabaseNeverRunOneParticipantTwice) {
   EXPECT_EQ(on_b.status, 409) << on_b.body.dump();
   EXPECT_EQ(on_b.body["error"], "locked");
   // Another participant runs on the second server meanwhile.
-  SimulatedParticipant other("P02", observer(5), b.port());
+  SimulatedParticipant other("P02", style_observer(5), b.port());
   ASSERT_TRUE(other.run(5));
   EXPECT_EQ(post(a.port(), "/api/v1/sessions", {{"participant", "P02"}}).status, 409);
   // The first server dies: its connection closes and the participant is free for the second.
@@ -278,8 +266,8 @@ TEST_F(PgServe, PlmAnalyzeOnTheDatabaseEqualsTheSameSessionsInAFolder) {
   // The same simulated participants (same ids, same observer seeds) on both servers.
   const int fport = folder.port(), pport = pg.port();
   for (int i = 0; i < 4; ++i) {
-    SimulatedParticipant on_folder("A" + std::to_string(i), observer(300 + i), fport);
-    SimulatedParticipant on_pg("A" + std::to_string(i), observer(300 + i), pport);
+    SimulatedParticipant on_folder("A" + std::to_string(i), style_observer(300 + i), fport);
+    SimulatedParticipant on_pg("A" + std::to_string(i), style_observer(300 + i), pport);
     ASSERT_TRUE(on_folder.run());
     ASSERT_TRUE(on_pg.run());
     ASSERT_EQ(on_pg.end_screen()["status"], "completed");
@@ -372,7 +360,7 @@ TEST_F(PgServe, AdminProgressCountsEarlierRunsAndTheDownloadIsALabFile) {
   args.insert(args.end(), {"--admin-token-file", dir + "/admin.token"});
   ServerProcess server(dir, args);
   ASSERT_TRUE(server.start()) << server.stderr_text();
-  SimulatedParticipant done("P01", observer(3), server.port()), half("P02", observer(4), server.port());
+  SimulatedParticipant done("P01", style_observer(3), server.port()), half("P02", style_observer(4), server.port());
   ASSERT_TRUE(done.run());
   ASSERT_TRUE(half.run(2));
   EXPECT_EQ(server.kill_now(SIGTERM), 0);

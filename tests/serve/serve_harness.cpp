@@ -155,11 +155,15 @@ bool SimulatedParticipant::run(int max_attempts) {
   return false;
 }
 
-plm::experiment::SimulatedObserver style_observer(long long seed) {
+const plm::StimulusSet& default21_set() {
   static const plm::StimulusSet set = *plm::open_stimulus_set("default21");
+  return set;
+}
+
+plm::experiment::SimulatedObserver style_observer(long long seed) {
   static const plm::experiment::ObserverConfig config = *plm::experiment::load_observer_config(
       std::string(PLM_SOURCE_DIR) + "/experiment/observers/default21-style-observer.json");
-  return *plm::experiment::SimulatedObserver::create(config, set, seed);
+  return *plm::experiment::SimulatedObserver::create(config, default21_set(), seed);
 }
 
 std::vector<plm::schema::AttemptRecord> recorded_attempts(const std::string& db) {

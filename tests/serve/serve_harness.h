@@ -196,6 +196,8 @@ class SimulatedParticipant {
 
 // ---- shared by the load test, the admin and equality tests and the benchmark ----
 
+// The built-in stimulus set, generated once.
+const plm::StimulusSet& default21_set();
 // The lab's default21-style observer (experiment/observers/) with its own seed.
 plm::experiment::SimulatedObserver style_observer(long long seed);
 // A session file's attempts read through the schema layer (empty when unreadable).

@@ -13,19 +13,7 @@
 namespace {
 
 using namespace serve_test;
-using plm::experiment::SimulatedObserver;
 
-const plm::StimulusSet& default21() {
-  static const plm::StimulusSet set = *plm::open_stimulus_set("default21");
-  return set;
-}
-
-SimulatedObserver observer(long long seed) {
-  auto c = plm::experiment::load_observer_config(std::string(PLM_SOURCE_DIR) +
-                                                 "/experiment/observers/default21-style-observer.json");
-  EXPECT_TRUE(c) << c.error().to_string();
-  return *SimulatedObserver::create(*c, default21(), seed);
-}
 
 std::vector<std::string> serve_args(const std::string& dir, const std::string& study) {
   return {"--stimuli", "default21", "--config", study, "--db", dir + "/sessions", "--threads", "48"};
@@ -69,7 +57,7 @@ TEST(ServeSession, FullSessionCompletesAndPlmAnalyzeReadsTheFolder) {
   ServerProcess server(dir, serve_args(dir, write_study(dir)));
   ASSERT_TRUE(server.start()) << server.stderr_text();
   const int port = server.port();
-  SimulatedParticipant p("P01", observer(11), port);
+  SimulatedParticipant p("P01", style_observer(11), port);
   ASSERT_TRUE(p.run()) << p.end_screen().dump();
   EXPECT_EQ(p.end_screen()["status"], "completed");
   EXPECT_EQ(p.end_screen()["completion"]["code"], "C0MPL3TE");
@@ -83,7 +71,7 @@ TEST(ServeSession, FullSessionCompletesAndPlmAnalyzeReadsTheFolder) {
   EXPECT_EQ(info->status, plm::schema::SessionStatus::completed);
   EXPECT_EQ(info->mode, "online");
   EXPECT_EQ(info->participant, "P01");
-  EXPECT_EQ(info->stimulus_set_hash, default21().hash);
+  EXPECT_EQ(info->stimulus_set_hash, default21_set().hash);
   EXPECT_DOUBLE_EQ(info->refresh_hz, 60.0);
   const auto rec = *d->attempts();
   EXPECT_EQ(answered(rec), 63);
@@ -183,7 +171,7 @@ TEST(ServeSession, KillNineMidSessionLosesNoAcknowledgedAttemptAndCountsNothingT
   const int port = server.port();
   std::vector<std::unique_ptr<SimulatedParticipant>> ps;
   for (int i = 0; i < 3; ++i) {
-    ps.push_back(std::make_unique<SimulatedParticipant>("K" + std::to_string(i), observer(100 + i), port));
+    ps.push_back(std::make_unique<SimulatedParticipant>("K" + std::to_string(i), style_observer(100 + i), port));
     ASSERT_TRUE(ps.back()->run(20));  // 20 attempts acknowledged, then the server dies
   }
   EXPECT_EQ(server.kill_now(SIGKILL), 128 + SIGKILL);
@@ -285,7 +273,7 @@ TEST(ServeLoad, TwentyConcurrentParticipantsComplete) {
   constexpr int kParticipants = 20;
   std::vector<std::unique_ptr<SimulatedParticipant>> ps;
   for (int i = 0; i < kParticipants; ++i)
-    ps.push_back(std::make_unique<SimulatedParticipant>("L" + std::to_string(i), observer(200 + i), port));
+    ps.push_back(std::make_unique<SimulatedParticipant>("L" + std::to_string(i), style_observer(200 + i), port));
   std::vector<std::thread> threads;
   std::atomic<int> ok{0};
   for (auto& p : ps) threads.emplace_back([&, q = p.get()] { ok += q->run(); });
