@@ -17,6 +17,16 @@ option(PLM_BUILD_GUI "Build the OpenGL front end of plm-experiment" ON)
 # browser's and Mesa's own code is not ours), so it need not compile them.
 option(PLM_BUILD_E2E_TESTS "Build the end-to-end, browser and load tests" ON)
 option(PLM_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+# Unity builds (CMake's, batches of 8 sources per target): the headers
+# (Eigen, nlohmann/json, gtest, httplib) are parsed once per batch instead of
+# once per file, which is most of a clean build's CPU. scripts/test turns it
+# on; incremental builds are faster without. A name two sources of one target
+# both define (an anonymous-namespace helper, a file-scope constant) is a
+# redefinition here: such helpers go into a shared header.
+option(PLM_UNITY_BUILD "Build in unity batches (clean builds, CI)" OFF)
+if(PLM_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+endif()
 
 add_compile_options(-Wall -Wextra)
 # GCC 12 reports false -Wrestrict positives inside std::string at -O2 (GCC bug 105329).

@@ -28,6 +28,9 @@ if(PLM_BUILD_GUI AND PLM_EXPERIMENT_GL_SOURCES)
   target_link_libraries(plm_experiment_gl
     PUBLIC plm_experiment PkgConfig::GLFW3 PkgConfig::EPOXY PkgConfig::X11 Threads::Threads
     PRIVATE plm_version ${PLM_CAIRO_LIBRARIES})
+  # Not in unity builds: Xlib's `#define Status int` from one file would
+  # rename plm::Status in the next.
+  set_target_properties(plm_experiment_gl PROPERTIES UNITY_BUILD OFF)
 endif()
 
 add_executable(plm-experiment main.cpp)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "stimuli/mannequin.h"
 
@@ -10,7 +11,6 @@ namespace plm {
 namespace {
 
 using namespace mannequin_joint;
-constexpr double kPi = 3.14159265358979323846;
 
 // Body shape of the mannequin, metres. Limb segments run from a joint to its
 // child joint and taper from r0 to r1.
@@ -153,9 +153,9 @@ UnitMesh sphere_mesh(int stacks, int slices) {
   std::vector<float>& v = m.vertices;
   std::vector<unsigned>& idx = m.indices;
   for (int i = 0; i <= stacks; ++i) {
-    const double th = kPi * i / stacks;
+    const double th = std::numbers::pi * i / stacks;
     for (int j = 0; j <= slices; ++j) {
-      const double ph = 2 * kPi * j / slices;
+      const double ph = 2 * std::numbers::pi * j / slices;
       const float x = float(std::sin(th) * std::cos(ph)), y = float(std::cos(th)), z = float(std::sin(th) * std::sin(ph));
       v.insert(v.end(), {x, y, z, x, y, z});
     }
@@ -177,7 +177,7 @@ UnitMesh cylinder_mesh(int rings, int slices) {
   for (int i = 0; i <= rings; ++i) {
     const float y = float(i) / rings;
     for (int j = 0; j <= slices; ++j) {
-      const double ph = 2 * kPi * j / slices;
+      const double ph = 2 * std::numbers::pi * j / slices;
       const float x = float(std::cos(ph)), z = float(std::sin(ph));
       v.insert(v.end(), {x, y, z, x, 0.0f, z});
     }

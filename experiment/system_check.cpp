@@ -1,4 +1,5 @@
 #include "experiment/system_check.h"
+#include "experiment/number_text.h"
 
 #include <fcntl.h>
 #include <sys/statfs.h>
@@ -19,12 +20,6 @@
 namespace plm::experiment {
 namespace fs = std::filesystem;
 namespace {
-
-std::string num(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", x);
-  return b;
-}
 
 // Decimal units, as disk makers count: "78.1 GB".
 std::string bytes_text(double b) {
@@ -206,7 +201,7 @@ std::vector<CheckRow> check_database_path(const std::string& db_path, const Chec
     const double free_bytes = double(v.f_bavail) * double(v.f_frsize);
     CheckRow r = row("disk_space", bytes_text(free_bytes) + " free in " + existing.string(),
                      ">= " + bytes_text(c.min_free_disk_bytes) + " (check.min_free_disk_bytes " +
-                         num(c.min_free_disk_bytes) + ")",
+                         short_number(c.min_free_disk_bytes) + ")",
                      free_bytes >= c.min_free_disk_bytes);
     r.value = free_bytes, r.unit = "bytes";
     rows.push_back(r);

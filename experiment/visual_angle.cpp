@@ -1,20 +1,15 @@
 #include "experiment/visual_angle.h"
+#include "experiment/number_text.h"
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 namespace plm::experiment {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-double rad(double deg) { return deg * kPi / 180.0; }
-double deg(double rad) { return rad * 180.0 / kPi; }
-
-std::string num(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", x);
-  return b;
-}
+double rad(double deg) { return deg * std::numbers::pi / 180.0; }
+double deg(double rad) { return rad * 180.0 / std::numbers::pi; }
 
 // A number in [lo, hi] or null (null resets `out`).
 void optional_number(JsonObjectReader& r, const std::string& key, std::optional<double>& out, double lo, double hi) {
@@ -24,7 +19,7 @@ void optional_number(JsonObjectReader& r, const std::string& key, std::optional<
   if (!v->is_number()) return r.fail(key, "expected a number or null, found " + json_type_name(*v));
   const double x = v->get<double>();
   if (!std::isfinite(x) || x < lo || x > hi)
-    return r.fail(key, "expected a number in [" + num(lo) + ", " + num(hi) + "] or null");
+    return r.fail(key, "expected a number in [" + short_number(lo) + ", " + short_number(hi) + "] or null");
   out = x;
 }
 

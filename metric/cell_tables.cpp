@@ -7,13 +7,13 @@
 
 #include "metric/fit.h"
 #include "metric/features.h"
+#include "stimuli/stopwatch.h"
 
 namespace plm {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 const std::vector<Component> kAll = {Component::angles, Component::positions, Component::velocities};
 
@@ -136,7 +136,7 @@ CellTables::CellTables(const std::vector<WalkerFeatures>& features, const std::v
     fixed_[k] = bank_[k]->tables(fixed_shapes);
     flat_[k] = flat_groups(fixed_[k][1]);
   }
-  seconds_precompute = since(t0);
+  seconds_precompute = seconds_since(t0);
 }
 
 std::vector<bool> CellTables::excluded(const FitCell& c) const {
@@ -175,7 +175,7 @@ PhaseGroupTable CellTables::table(const FitCell& c, double n, const std::vector<
     } else {
       const auto t1 = Clock::now();
       parts.push_back(bank_[k]->tables({{c.shaping, n, scales[t]}}, candidates)[0]);
-      seconds_outer_tables += since(t1);
+      seconds_outer_tables += seconds_since(t1);
     }
     // A flat group's column is zeroed: it then moves neither a fit nor an alignment.
     const auto& flat = flat_[k];

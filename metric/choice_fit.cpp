@@ -297,7 +297,7 @@ std::vector<double> random_direction(Random& rng, int G, const std::vector<bool>
   return w;
 }
 
-struct Best {
+struct BestChoiceFit {
   std::mutex mutex;
   ChoiceFitResult result;
   bool set = false;
@@ -340,7 +340,7 @@ ChoiceFitResult fit_choice(const ChoiceProblem& pb, const ChoiceFitOptions& o,
   std::vector<std::unordered_map<uint64_t, int>> visited(threads);
   std::vector<double> start_best(starts.size(), std::numeric_limits<double>::infinity());
   std::vector<int> merged_into(starts.size(), -1);
-  Best best;
+  BestChoiceFit best;
   std::mutex stats_mutex;
   ChoiceFitResult stats;
   parallel_for(static_cast<int>(starts.size()), threads, [&](int s, int t) {

@@ -10,13 +10,13 @@
 #include "metric/nnls.h"
 #include "stimuli/parallel.h"
 #include "stimuli/random.h"
+#include "stimuli/stopwatch.h"
 
 namespace plm {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 // Σ residual² of c + P[p][phase[p]]·w against target over rows.
 double sse_at(const PhaseGroupTable& P, const std::vector<int>& rows, const std::vector<int>& phase,
@@ -62,7 +62,7 @@ std::vector<double> random_weights(Random& rng, int G) {
   return w;
 }
 
-struct Best {
+struct BestRatioFit {
   std::mutex mutex;
   FitResult result;
   bool set = false;
@@ -76,7 +76,7 @@ struct Best {
 // the alignment is recomputed at every evaluation (the objective is piecewise smooth).
 void gd_start(const PhaseGroupTable& P, const CandidatePhases& C, const std::vector<int>& rows,
               const std::vector<double>& target, std::vector<double> w, const FitOptions& o,
-              const std::vector<double>& col_scale, Best& best) {
+              const std::vector<double>& col_scale, BestRatioFit& best) {
   const int G = P.groups;
   std::vector<int> phase(P.pairs, 0);
   // Fit a global scale and c to the starting direction so the descent starts near the data.
@@ -169,7 +169,7 @@ FitResult fit_weights(const PhaseGroupTable& P, const std::vector<double>& targe
   Random rng(o.seed);
   std::vector<std::vector<double>> starts = warm;
   for (int s = 0; s < o.starts; ++s) starts.push_back(random_weights(rng, G));
-  Best best;
+  BestRatioFit best;
   std::mutex stats_mutex;
   FitResult stats;
   const int threads = std::max(1, o.threads);
@@ -198,18 +198,18 @@ FitResult fit_weights(const PhaseGroupTable& P, const std::vector<double>& targe
     double start_best = std::numeric_limits<double>::infinity();
     auto t0 = Clock::now();
     uint64_t h = align(candidates, rows, w, phase);
-    ta += since(t0);
+    ta += seconds_since(t0);
     // Alternate: the alignment fixes a linear problem; its solution moves the alignment.
     // A start that reaches an alignment this worker has seen continues a known path: stop.
     for (int round = 0; round < o.max_rounds; ++round) {
       if (!visited[t].insert(h).second) break;
       t0 = Clock::now();
       solve_fixed(P, rows, phase, target, w, c);
-      tn += since(t0);
+      tn += seconds_since(t0);
       ++solves;
       t0 = Clock::now();
       const uint64_t h2 = align(candidates, rows, w, phase);
-      ta += since(t0);
+      ta += seconds_since(t0);
       const double sse = sse_at(P, rows, phase, w, c, target);
       best.offer(w, c, phase, sse);
       if (h2 == h) break;

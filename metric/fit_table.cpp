@@ -10,13 +10,13 @@
 #include "stimuli/parallel.h"
 #include "metric/stats.h"
 #include "stimuli/random.h"
+#include "stimuli/stopwatch.h"
 
 namespace plm {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 
 double quantile(std::vector<double> v, double q) {
@@ -251,7 +251,7 @@ FitTable fit_table(const std::vector<WalkerFeatures>& features, const std::vecto
       c.cv_rmse = count > 0 ? std::sqrt(sse / count) : 0.0;
       tick();
     }
-    table.time.cv = since(t1);
+    table.time.cv = seconds_since(t1);
   } else {
     for (size_t ci = 0; ci < cells.size(); ++ci)
       for (int p = 0; p < P; ++p)
@@ -306,11 +306,11 @@ FitTable fit_table(const std::vector<WalkerFeatures>& features, const std::vecto
     }
     set_deltas(cells, table.best_cv, &FitCell::cv_rmse, deltas);
   }
-  table.time.bootstrap = since(t1);
+  table.time.bootstrap = seconds_since(t1);
   tick();
   table.cells = std::move(cells);
   flag_bounds(table);
-  table.time.total = since(t_total);
+  table.time.total = seconds_since(t_total);
   return table;
 }
 
@@ -517,7 +517,7 @@ FitTable fit_choice_table(const std::vector<WalkerFeatures>& features, const Cho
       c.cv_accuracy = hits / table.trials;
       tick();
     }
-    table.time.cv = since(t1);
+    table.time.cv = seconds_since(t1);
   } else {
     // Without CV the comparisons use each participant's in-sample NLL.
     for (size_t ci = 0; ci < cells.size(); ++ci) {
@@ -579,11 +579,11 @@ FitTable fit_choice_table(const std::vector<WalkerFeatures>& features, const Cho
     }
     set_deltas(cells, table.best_cv, &FitCell::cv_nll, deltas);
   }
-  table.time.bootstrap = since(t1);
+  table.time.bootstrap = seconds_since(t1);
   tick();
   table.cells = std::move(cells);
   flag_bounds(table);
-  table.time.total = since(t_total);
+  table.time.total = seconds_since(t_total);
   return table;
 }
 
@@ -635,7 +635,7 @@ Result<FitTable> fit_paper_table(const StimulusSet& set, const PerceptualMatrix&
     }
   if (pairs.size() < 4) return InputError{matrix_file, "key difference", "fewer than 4 present pairs to fit"};
   const std::vector<WalkerFeatures> features = features_of(*walkers, options.samples, options.fit.threads);
-  const double tf = since(t0);
+  const double tf = seconds_since(t0);
   FitTable t = fit_table(features, pairs, target, mannequin_weight_groups(), options);
   t.walkers = matrix.walkers;
   t.missing_pairs = missing;
@@ -657,7 +657,7 @@ Result<FitTable> fit_trials_table(const StimulusSet& set, const ChoiceTrials& tr
   const int W = static_cast<int>(walkers->size());
   const int missing = W * (W - 1) / 2 - static_cast<int>(counts.pairs.size());
   const std::vector<WalkerFeatures> features = features_of(*walkers, options.samples, options.choice.threads);
-  const double tf = since(t0);
+  const double tf = seconds_since(t0);
   FitTable t;
   if (model == FitModel::choice) {
     t = fit_choice_table(features, trials, mannequin_weight_groups(), options);

@@ -13,7 +13,6 @@ namespace {
 // a relative error of about 6e-8 of |e − mean| and the float kernels about
 // 2e-6 of the distance; 1e-5 covers both with room to spare.
 constexpr double kSlack = 1e-5;
-constexpr int kBlock = 64;          // frames per bound block
 constexpr int kGiveUpAfter = 8192;  // frames bounded before a query may fall back to a scan
 constexpr int kPcaSample = 20000;   // frames the principal directions are estimated from
 
@@ -92,11 +91,13 @@ Result<FrameIndex> FrameIndex::build(FrameMetric metric, FrameFeatures database,
   //     ones twice in the norm (scale √2).
   Bound sq, man;
   sq.squared = true, man.squared = false;
-  for (const FrameTerm& t : ev.terms()) {
+  for (size_t ti = 0; ti < ev.terms().size(); ++ti) {
+    const FrameTerm& t = ev.terms()[ti];
     if (t.shaping != Shaping::squared && t.shaping != Shaping::manhattan) continue;
     const bool squared = t.shaping == Shaping::squared;
     const double scale = t.scale;
     Bound& b = squared ? sq : man;
+    b.terms.push_back(static_cast<int>(ti));
     const int comp = t.component == Component::angles ? 0 : t.component == Component::positions ? 1 : 2;
     for (int k = 0; k < ev.joints(); ++k) {
       const double w = t.joint_weights[k];
@@ -136,6 +137,7 @@ Result<FrameIndex> FrameIndex::build(FrameMetric metric, FrameFeatures database,
     return ix;
   }
 
+  std::vector<std::vector<float>> y, residual;  // per bound: m × N dimension-major, and N
   for (Bound& b : ix.bounds_) {
     const int D = static_cast<int>(b.scale.size());
     const int m = std::min(options.projection_dims, D);
@@ -153,9 +155,12 @@ Result<FrameIndex> FrameIndex::build(FrameMetric metric, FrameFeatures database,
     const Eigen::MatrixXd U = es.eigenvectors().rightCols(m).rowwise().reverse();  // largest first
     b.mean.assign(mean.data(), mean.data() + D);
     b.basis.assign(U.data(), U.data() + static_cast<size_t>(D) * m);
-    // Every frame's projection and residual norm.
-    b.y.resize(static_cast<size_t>(m) * N);
-    b.residual.resize(N);
+    // Every frame's projection and residual norm (frame order as given;
+    // placed into block records after the sort).
+    y.emplace_back(static_cast<size_t>(m) * N);
+    residual.emplace_back(N);
+    std::vector<float>& yb = y.back();
+    std::vector<float>& rb = residual.back();
     constexpr int kChunk = 4096;
     Eigen::MatrixXd Z(D, kChunk);
     for (int f0 = 0; f0 < N; f0 += kChunk) {
@@ -170,26 +175,88 @@ Result<FrameIndex> FrameIndex::build(FrameMetric metric, FrameFeatures database,
       if (!Y.allFinite() || !res.allFinite())
         return InputError{"", "", "database: a frame near " + std::to_string(f0) + " has a non-finite position or velocity"};
       for (int f = 0; f < n; ++f) {
-        for (int d = 0; d < m; ++d) b.y[static_cast<size_t>(d) * N + f0 + f] = static_cast<float>(Y(d, f));
-        b.residual[f0 + f] = static_cast<float>(res[f]);
+        for (int d = 0; d < m; ++d) yb[static_cast<size_t>(d) * N + f0 + f] = static_cast<float>(Y(d, f));
+        rb[f0 + f] = static_cast<float>(res[f]);
         b.radius = std::max(b.radius, norms[f]);
       }
     }
   }
 
+  ix.order_bounds(y, residual);
+  ix.pick_screen_term(database);
+
   // Sort by the first principal coordinate of the first bound (ties by index).
-  const std::vector<float>& key = ix.bounds_[0].y;
+  const std::vector<float>& key = y[0];
   std::sort(order.begin(), order.end(), [&](int a, int c) { return key[a] < key[c] || (key[a] == key[c] && a < c); });
-  for (Bound& b : ix.bounds_) {
-    std::vector<float> y(b.y.size()), r(N);
-    for (int d = 0; d < b.dims; ++d)
-      for (int i = 0; i < N; ++i) y[static_cast<size_t>(d) * N + i] = b.y[static_cast<size_t>(d) * N + order[i]];
-    for (int i = 0; i < N; ++i) r[i] = b.residual[order[i]];
-    b.y = std::move(y), b.residual = std::move(r);
+  ix.key_.resize(N);
+  for (int i = 0; i < N; ++i) ix.key_[i] = key[order[i]];
+  const int blocks = (N + kBlock - 1) / kBlock;
+  for (size_t bi = 0; bi < ix.bounds_.size(); ++bi) {
+    Bound& b = ix.bounds_[bi];
+    const size_t record = static_cast<size_t>(b.dims + 1) * kBlock;
+    b.blocks.assign(record * blocks, 0.0f);
+    for (int i = 0; i < N; ++i) {
+      float* r = b.blocks.data() + record * (i / kBlock) + i % kBlock;
+      for (int d = 0; d < b.dims; ++d) r[d * kBlock] = y[bi][static_cast<size_t>(d) * N + order[i]];
+      r[b.dims * kBlock] = residual[bi][order[i]];
+    }
   }
   ix.frames_ = database.subset(order);
   ix.original_ = std::move(order);
   return ix;
+}
+
+// Sample pairs of frames for the build's estimates: fixed, spread over the
+// database (the same index for the same database).
+static std::vector<std::pair<int, int>> sample_pairs(int N) {
+  std::vector<std::pair<int, int>> p;
+  const int n = std::min(N, 1024);
+  for (int s = 0; s < n; ++s)
+    p.emplace_back(static_cast<int>((s * 7919LL) % N), static_cast<int>((s * 104729LL + N / 2) % N));
+  return p;
+}
+
+void FrameIndex::order_bounds(std::vector<std::vector<float>>& y, std::vector<std::vector<float>>& residual) {
+  // The walk goes along the first bound's first coordinate and stops when
+  // that coordinate alone rules frames out: first the bound whose first
+  // coordinate contributes most to the distance between frames.
+  const int N = static_cast<int>(residual[0].size());
+  const auto pairs = sample_pairs(N);
+  size_t best = 0;
+  double best_spread = -1;
+  for (size_t b = 0; b < bounds_.size(); ++b) {
+    double spread = 0;
+    for (auto [i, j] : pairs) {
+      const double g = static_cast<double>(y[b][i]) - y[b][j];
+      spread += bounds_[b].squared ? g * g : std::abs(g);
+    }
+    if (spread > best_spread) best = b, best_spread = spread;
+  }
+  std::swap(bounds_[0], bounds_[best]);
+  std::swap(y[0], y[best]);
+  std::swap(residual[0], residual[best]);
+}
+
+void FrameIndex::pick_screen_term(const FrameFeatures& database) {
+  // The term of largest mean value over sample pairs is the screen (see
+  // nearest()); a metric of one term has none.
+  const FrameMetric& ev = metric_.compact();
+  const int terms = static_cast<int>(ev.terms().size());
+  if (terms < 2) return;
+  const auto pairs = sample_pairs(database.frames());
+  double best = -1;
+  for (int t = 0; t < terms; ++t) {
+    double sum = 0;
+    for (auto [i, j] : pairs) {
+      float v = 0;
+      ev.term_values(t, database, i, database, j, j + 1, &v);
+      sum += v;
+    }
+    if (sum > best) best = sum, screen_term_ = t;
+  }
+  for (size_t b = 0; b < bounds_.size(); ++b)
+    if (std::find(bounds_[b].terms.begin(), bounds_[b].terms.end(), screen_term_) != bounds_[b].terms.end())
+      screen_bound_ = static_cast<int>(b);
 }
 
 std::string FrameIndex::pruning_terms() const {
@@ -264,7 +331,7 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
   const bool single = B == 1;
   const Bound& b0 = bounds_[0];
   double T = threshold(b0.squared, top.tau(), eta[0]);  // single bound: prune when L > T
-  const float* key = b0.y.data();
+  const float* key = key_.data();
   // A side of the walk is done when the first coordinate alone rules out its next frame.
   auto beyond = [&](int i) {
     const double g = static_cast<double>(key[i]) - yq[0][0];
@@ -273,31 +340,118 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
   };
   // Block buffers as Eigen arrays (no heap): the sums of squares and the
   // bounds' square roots vectorise, which scalar std::sqrt does not.
-  using BlockArray = Eigen::Array<float, Eigen::Dynamic, 1, Eigen::ColMajor, kBlock, 1>;
-  float L[kBlock];
-  float lbs[kBlock];
+  // Whole blocks always (the last one's record is zero-padded, and frames
+  // past its end are never looked at): fixed sizes unroll and vectorise.
+  using BlockArray = Eigen::Array<float, kBlock, 1>;
+  alignas(32) float L[kBlock];
+  alignas(32) float lbs[kBlock];
+  const bool parts = !single || screen_term_ >= 0;
+  // The frames a bound keeps are scattered, and each is about 16 cache lines
+  // in three arrays: fetching all of a block's at once overlaps the misses
+  // that, one frame at a time, cost more than the arithmetic.
+  const bool uses[3] = {
+      std::any_of(ev.kernels_.begin(), ev.kernels_.end(), [](const auto& k) { return k.component == Component::angles; }),
+      std::any_of(ev.kernels_.begin(), ev.kernels_.end(), [](const auto& k) { return k.component == Component::positions; }),
+      std::any_of(ev.kernels_.begin(), ev.kernels_.end(), [](const auto& k) { return k.component == Component::velocities; })};
+  const size_t row_bytes[3] = {4 * sizeof(float) * frames_.stride(), 3 * sizeof(float) * frames_.stride(),
+                               3 * sizeof(float) * frames_.stride()};
+  const int screen_rows = screen_term_ < 0 ? -1 : static_cast<int>(ev.kernels_[screen_term_].component);
+  // Another term on the screen term's rows: those are still needed after it.
+  const bool screen_shares_rows =
+      screen_term_ >= 0 && std::count_if(ev.kernels_.begin(), ev.kernels_.end(), [&](const auto& k) {
+                             return static_cast<int>(k.component) == screen_rows;
+                           }) > 1;
+  // only: one component's rows, -1 all the metric uses, -2 all but the screen term's
+  auto prefetch = [&](int f, int only) {
+    const char* rows[3] = {reinterpret_cast<const char*>(frames_.rotations(f)),
+                           reinterpret_cast<const char*>(frames_.positions(f)),
+                           reinterpret_cast<const char*>(frames_.velocities(f))};
+    for (int c = 0; c < 3; ++c)
+      if (only >= 0 ? c == only : uses[c] && (only == -1 || c != screen_rows || screen_shares_rows))
+        for (size_t o = 0; o < row_bytes[c]; o += 64) __builtin_prefetch(rows[c] + o);
+  };
+  alignas(32) float part[2][kBlock];  // each bound's contribution to a block's bounds (the screen needs them apart)
+  // Full distances of the kept frames kept[0..count) of the block at f0
+  // whose lower bound lower[f − f0] is still within τ. The screen term's
+  // values there (screen[f − f0]) are computed first when not given, for
+  // these frames alone (its rows are a third of a frame's cache lines); the
+  // distance then adds the other terms to it (the same float).
+  int kept[kBlock > 1024 ? kBlock : 1024];
+  float screen_values[kBlock];
+  auto evaluate_kept = [&](int f0, int count, float* lower, const float* screen) {
+    if (!screen && screen_term_ >= 0 && count > 1) {
+      for (int i = 0; i < count; ++i) prefetch(f0 + kept[i], screen_rows);
+      int still = 0;
+      for (int i = 0; i < count; ++i) {
+        const int f = kept[i];
+        float& v = screen_values[f];
+        ev.term_values(screen_term_, *q, frame, frames_, f0 + f, f0 + f + 1, &v);
+        float with_screen = v;
+        for (int b = 0; b < B; ++b)
+          if (b != screen_bound_) with_screen += part[b][f];
+        lower[f] = std::max(lower[f], with_screen);
+        if (lower[f] * (1 - kSlack) <= top.tau()) kept[still++] = f;
+      }
+      st.screened += count;
+      count = still;
+      screen = screen_values;
+    }
+    for (int i = 0; i < count; ++i) prefetch(f0 + kept[i], screen ? -2 : -1);
+    for (int i = 0; i < count; ++i) {
+      const int f = kept[i];
+      if (lower[f] * (1 - kSlack) > top.tau()) continue;
+      ++st.evaluated;
+      const float d = screen ? ev.distance_given_term(*q, frame, frames_, f0 + f, screen_term_, screen[f])
+                             : ev.distance(*q, frame, frames_, f0 + f);
+      if (top.offer(d, original_[f0 + f])) T = threshold(b0.squared, top.tau(), eta[0]);
+    }
+  };
+
+  // Bounds, then distances, of the frames of block f0 / kBlock (f0 a
+  // multiple of kBlock, n its frame count).
   auto visit = [&](int f0, int n) {
     st.bounded += n;
-    Eigen::Map<BlockArray> lb(lbs, n);
+    Eigen::Map<BlockArray, Eigen::Aligned32> lb(lbs);
     for (int b = 0; b < B; ++b) {
       const Bound& bd = bounds_[b];
-      float tmp[kBlock];
-      Eigen::Map<BlockArray> acc(b == 0 ? L : tmp, n);
+      const float* rec = bd.blocks.data() + static_cast<size_t>(bd.dims + 1) * f0;
+      alignas(32) float tmp[kBlock];
+      Eigen::Map<BlockArray, Eigen::Aligned32> acc(b == 0 ? L : tmp);
       const float rqb = rq[b];
-      acc = (Eigen::Map<const BlockArray>(bd.residual.data() + f0, n) - rqb).square();
+      acc = (Eigen::Map<const BlockArray>(rec + static_cast<size_t>(bd.dims) * kBlock) - rqb).square();
       for (int d = 0; d < bd.dims; ++d)
-        acc += (Eigen::Map<const BlockArray>(bd.y.data() + static_cast<size_t>(d) * N + f0, n) - yq[b][d]).square();
-      if (!single) {
+        acc += (Eigen::Map<const BlockArray>(rec + static_cast<size_t>(d) * kBlock) - yq[b][d]).square();
+      if (parts) {
         // contribution() for the whole block, in float: its rounding (1e-7)
         // is far inside the slack.
         const BlockArray s = (acc.sqrt() * static_cast<float>(1 - kSlack) - static_cast<float>(eta[b])).max(0.0f);
-        if (b == 0) lb = bd.squared ? BlockArray(s.square()) : s;
-        else lb += bd.squared ? BlockArray(s.square()) : s;
+        Eigen::Map<BlockArray, Eigen::Aligned32> pb(part[b]);
+        pb = bd.squared ? BlockArray(s.square()) : s;
+        if (b == 0) lb = pb;
+        else lb += pb;
       }
     }
     const double tau = top.tau();
     int keep = 0;
     for (int f = 0; f < n; ++f) keep += !(single ? L[f] > T : lbs[f] * (1 - kSlack) > tau);
+    if (2 * keep > n && screen_term_ >= 0) {
+      // Most of the block survives: its screen term, exact and batched, plus
+      // the bounds of the other terms is a tighter lower bound (a term is
+      // never more than the distance it is part of). Only what that keeps
+      // is evaluated in full.
+      ev.term_values(screen_term_, *q, frame, frames_, f0, f0 + n, screen_values);
+      st.screened += n;
+      int count = 0;
+      for (int f = 0; f < n; ++f) {
+        float with_screen = screen_values[f];
+        for (int b = 0; b < B; ++b)
+          if (b != screen_bound_) with_screen += part[b][f];
+        lbs[f] = std::max(lbs[f], with_screen);
+        if (lbs[f] * (1 - kSlack) <= tau) kept[count++] = f;
+      }
+      evaluate_kept(f0, count, lbs, screen_values);
+      return;
+    }
     if (2 * keep > n) {
       // Most of the block survives: one batched call is cheaper, and
       // offering frames the bounds rule out changes nothing.
@@ -308,32 +462,50 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
       T = threshold(b0.squared, top.tau(), eta[0]);
       return;
     }
-    for (int f = 0; f < n; ++f) {
-      if (single ? L[f] > T : lbs[f] * (1 - kSlack) > top.tau()) continue;
-      ++st.evaluated;
-      if (top.offer(ev.distance(*q, frame, frames_, f0 + f), original_[f0 + f]))
-        T = threshold(b0.squared, top.tau(), eta[0]);
+    int count = 0;
+    for (int f = 0; f < n; ++f)
+      if (!(single ? L[f] > T : lbs[f] * (1 - kSlack) > tau)) kept[count++] = f;
+    if (single) {
+      // The single bound's contribution, for evaluate_kept's later checks.
+      for (int i = 0; i < count; ++i) lbs[kept[i]] = static_cast<float>(contribution(b0.squared, L[kept[i]], eta[0]));
     }
+    evaluate_kept(f0, count, lbs, nullptr);
   };
 
   // Walk outward from the query's first coordinate, a block at a time, on the
-  // side whose next frame is nearer in that coordinate.
-  int hi = static_cast<int>(std::lower_bound(key, key + N, yq[0][0]) - key), lo = hi;
+  // side whose next frame is nearer in that coordinate. The block holding the
+  // query's place first: every frame above it is then at or beyond the query
+  // in that coordinate, every frame below it short of it.
+  const int start = std::min(static_cast<int>(std::lower_bound(key, key + N, yq[0][0]) - key), N - 1) / kBlock * kBlock;
+  int lo = start, hi = std::min(N, start + kBlock);
+  visit(lo, hi - lo);
   while (true) {
     const bool up = hi < N && !beyond(hi);
     const bool down = lo > 0 && !beyond(lo - 1);
     if (!up && !down) break;
-    if (st.bounded >= kGiveUpAfter && 2 * st.evaluated > st.bounded) {
+    if (st.bounded >= kGiveUpAfter && 2 * st.evaluated + st.screened > st.bounded) {
       // The bounds rule out little here (frames without structure): scan
       // the rest in memory order, which is faster than walking it.
+      // With a screen term, only the frames it keeps are evaluated in full.
       constexpr int kScan = 1024;
-      float d[kScan];
+      float d[kScan], lower[kScan];
       for (auto [from, to] : {std::pair{hi, N}, std::pair{0, lo}})
         for (int f0 = from; f0 < to; f0 += kScan) {
           const int n = std::min(kScan, to - f0);
-          ev.distances(*q, frame, frames_, f0, f0 + n, d);
-          st.evaluated += n;
-          for (int f = 0; f < n; ++f) top.offer(d[f], original_[f0 + f]);
+          if (screen_term_ < 0) {
+            ev.distances(*q, frame, frames_, f0, f0 + n, d);
+            st.evaluated += n;
+            for (int f = 0; f < n; ++f) top.offer(d[f], original_[f0 + f]);
+            continue;
+          }
+          ev.term_values(screen_term_, *q, frame, frames_, f0, f0 + n, d);
+          std::copy(d, d + n, lower);
+          st.screened += n;
+          const double tau = top.tau();
+          int count = 0;
+          for (int f = 0; f < n; ++f)
+            if (d[f] * (1 - kSlack) <= tau) kept[count++] = f;
+          evaluate_kept(f0, count, lower, d);
         }
       break;
     }

@@ -13,13 +13,20 @@
 //     √(Σ_k c_k² x_k²), the same bound on coordinates scaled by c_k;
 //   * angles, squared or Manhattan shaping: the same bounds on the entries of
 //     q qᵀ (equal for q and −q), since θ ≥ 2 sin(θ/2) = √2·|q qᵀ − q' q'ᵀ|;
-//   * sigmoid and power terms are added for the frames the bounds keep, never
-//     used to skip one: a metric of only such terms is a full scan (still
-//     exact), and a metric where they dominate prunes little.
-// The database is kept sorted by its first principal coordinate, and a query
-// walks outward from its own until that coordinate alone rules out the rest.
-// Pruning pays when the frames have structure (walks: most frames are far
-// from any one pose); on unstructured data it degrades to a full scan.
+//   * sigmoid and power terms have no bound of their own: a metric of only
+//     such terms is a full scan (still exact);
+//   * the screen: in a metric of several terms, the term of largest mean
+//     value (estimated at build) is computed exactly, and alone, for the
+//     frames the bounds keep; since no term exceeds the distance it is part
+//     of, it plus the other terms' bounds rules out most of the rest before
+//     their full distance (a sigmoid angle term is then paid only for
+//     frames still in the running).
+// The database is kept sorted by the first principal coordinate of the bound
+// whose first coordinate separates frames most, and a query walks outward
+// from its own, a block of 64 frames at a time, until that coordinate alone
+// rules out the rest. Pruning pays when the frames have structure (walks:
+// most frames are far from any one pose); on unstructured data the query
+// gives up walking and screens the rest in memory order.
 //
 // Part of the runtime: no JSON, no import, baking or fitting.
 #include <string>
@@ -47,6 +54,7 @@ struct FrameIndexOptions {
 struct FrameQueryStats {
   int evaluated = 0;  // frames whose full distance was computed
   int bounded = 0;    // frames whose lower bound was computed
+  int screened = 0;   // frames whose screen term was computed (a cheaper, tighter bound)
 };
 
 class FrameIndex {
@@ -84,16 +92,28 @@ class FrameIndex {
     std::vector<double> mean;     // D
     std::vector<double> basis;    // D × m, column-major
     double radius = 0.0;          // max over the database of |e − mean|
-    std::vector<float> y;         // m × N, dimension-major, sorted order
-    std::vector<float> residual;  // N: |e − mean − basis·y|
+    // Per block of kBlock frames (sorted order), contiguous: the m
+    // projections y_d then the residual norm |e − mean − basis·y|, kBlock
+    // floats each (the last block zero-padded). A query reads one block
+    // record in one stream, not m + 1 arrays (and their cache misses).
+    std::vector<float> blocks;
+    std::vector<int> terms;  // the metric's terms it bounds
   };
+  static constexpr int kBlock = 64;  // frames per bound block
   void embed(const Bound& b, const FrameFeatures& f, int frame, double* e) const;
+  // Build steps: which bound orders the walk (y, residual: per bound, as built)
+  // and which term screens the blocks the bounds mostly keep.
+  void order_bounds(std::vector<std::vector<float>>& y, std::vector<std::vector<float>>& residual);
+  void pick_screen_term(const FrameFeatures& database);
 
   FrameMetric metric_;
   FrameFeatures frames_;        // the database in sorted order
   std::vector<int> original_;   // sorted position → index as given
+  std::vector<float> key_;      // the first bound's first projection per frame, sorted ascending
   std::vector<Bound> bounds_;   // empty: full scans
   std::vector<std::string> bound_terms_;
+  int screen_term_ = -1;   // the term computed first on blocks the bounds mostly keep (-1: none)
+  int screen_bound_ = -1;  // the bound that holds it (-1: none)
 };
 
 }  // namespace plm

@@ -200,6 +200,40 @@ void FrameMetric::accumulate(const FrameFeatures& a, int i, const FrameFeatures&
   }
 }
 
+void FrameMetric::term_values(int t, const FrameFeatures& a, int i, const FrameFeatures& b, int begin, int end,
+                              float* out) const {
+  std::fill(out, out + (end - begin), 0.0f);
+  if (begin >= end) return;
+  const Kernel& k = kernels_[t];
+  const size_t s = b.stride();
+  switch (k.component) {
+    case Component::angles: k.row(k, a.rotations(i), b.rotations(begin), 4 * s, end - begin, out); break;
+    case Component::positions: k.row(k, a.positions(i), b.positions(begin), 3 * s, end - begin, out); break;
+    case Component::velocities: k.row(k, a.velocities(i), b.velocities(begin), 3 * s, end - begin, out); break;
+  }
+}
+
+float FrameMetric::distance_given_term(const FrameFeatures& a, int i, const FrameFeatures& b, int j, int t,
+                                       float value) const {
+  // accumulate() for one frame, term t's row kernel replaced by its value
+  // (the kernel adds its term to out[0] as this adds `value`).
+  float d = 0.0f;
+  const size_t s = b.stride();
+  for (size_t k = 0; k < kernels_.size(); ++k) {
+    const Kernel& kn = kernels_[k];
+    if (static_cast<int>(k) == t) {
+      d += value;
+      continue;
+    }
+    switch (kn.component) {
+      case Component::angles: kn.row(kn, a.rotations(i), b.rotations(j), 4 * s, 1, &d); break;
+      case Component::positions: kn.row(kn, a.positions(i), b.positions(j), 3 * s, 1, &d); break;
+      case Component::velocities: kn.row(kn, a.velocities(i), b.velocities(j), 3 * s, 1, &d); break;
+    }
+  }
+  return d;
+}
+
 float FrameMetric::distance(const FrameFeatures& a, int i, const FrameFeatures& b, int j) const {
   float d = std::numeric_limits<float>::quiet_NaN();
   if (a.joints() != joints_ || b.joints() != joints_ || i < 0 || i >= a.frames() || j < 0 || j >= b.frames()) return d;

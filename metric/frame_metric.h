@@ -106,6 +106,12 @@ class FrameMetric {
   };
   friend class FrameIndex;
   void accumulate(const FrameFeatures& a, int i, const FrameFeatures& b, int begin, int end, float* out) const;
+  // Term t alone (its value as accumulate adds it) for j in [begin, end): a
+  // lower bound of the distance, since every term is >= 0 (FrameIndex).
+  void term_values(int t, const FrameFeatures& a, int i, const FrameFeatures& b, int begin, int end, float* out) const;
+  // distance(a, i, b, j) given term t's value there (from term_values):
+  // the same sum in the same order, so the same float, without term t's rows.
+  float distance_given_term(const FrameFeatures& a, int i, const FrameFeatures& b, int j, int t, float value) const;
   void map_tiles(const FrameFeatures& a, const FrameFeatures& b, float* out, int threads) const;
   // The metric on weighted_ alone, when that has fewer chunks; else this one.
   const FrameMetric& compact() const { return compact_ ? *compact_ : *this; }

@@ -27,7 +27,17 @@ class Stmt {
   Stmt(sqlite3* db, const char* sql) {
     rc_ = sqlite3_prepare_v2(db, sql, -1, &st_, nullptr);
   }
-  ~Stmt() { sqlite3_finalize(st_); }
+  // A statement of a StatementCache (or nullptr when it could not be
+  // prepared): reset and unbound afterwards, not finalized.
+  explicit Stmt(sqlite3_stmt* kept) : st_(kept), rc_(kept ? SQLITE_OK : SQLITE_ERROR), kept_(true) {}
+  ~Stmt() {
+    if (!kept_) {
+      sqlite3_finalize(st_);
+    } else if (st_) {
+      sqlite3_reset(st_);
+      sqlite3_clear_bindings(st_);
+    }
+  }
   Stmt(const Stmt&) = delete;
   Stmt& operator=(const Stmt&) = delete;
 
@@ -72,6 +82,7 @@ class Stmt {
  private:
   sqlite3_stmt* st_ = nullptr;
   int rc_ = SQLITE_OK;
+  bool kept_ = false;
 };
 
 InputError sql_error(const std::string& path, const std::string& where, sqlite3* db) {
@@ -93,16 +104,59 @@ Status exec(sqlite3* db, const std::string& path, const std::string& where, cons
   return Ok{};
 }
 
+}  // namespace
+
+// Prepared statements kept for a connection's life, by SQL text (string
+// literals, keyed by address). The per-trial writes run the same few
+// statements every trial; preparing them each time was about a fifth of a
+// short headless session. Finalized before the connection closes.
+class StatementCache {
+ public:
+  explicit StatementCache(sqlite3* db) : db_(db) {}
+  ~StatementCache() {
+    for (auto& [sql, st] : kept_) sqlite3_finalize(st);
+  }
+  StatementCache(const StatementCache&) = delete;
+  StatementCache& operator=(const StatementCache&) = delete;
+  // The statement for `sql`, prepared on first use; nullptr if it cannot be.
+  sqlite3_stmt* get(const char* sql) {
+    for (auto& [k, st] : kept_)
+      if (k == sql) return st;
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db_, sql, -1, &st, nullptr) != SQLITE_OK) {
+      sqlite3_finalize(st);
+      return nullptr;
+    }
+    kept_.emplace_back(sql, st);
+    return st;
+  }
+
+ private:
+  sqlite3* db_;
+  std::vector<std::pair<const char*, sqlite3_stmt*>> kept_;
+};
+
+namespace {
+
+// `sql` run once: from `cache` when given, else prepared for this call.
+Status exec(sqlite3* db, const std::string& path, const std::string& where, const char* sql, StatementCache* cache) {
+  if (!cache) return exec(db, path, where, sql);
+  Stmt st(cache->get(sql));
+  if (!st.ok() || st.step() != SQLITE_DONE) return sql_error(path, where, db);
+  return Ok{};
+}
+
 // Runs `body` inside BEGIN IMMEDIATE ... COMMIT; rolls back on failure.
 template <class F>
-Status in_transaction(sqlite3* db, const std::string& path, const std::string& where, F&& body) {
-  if (auto s = exec(db, path, where, "BEGIN IMMEDIATE"); !s) return s;
+Status in_transaction(sqlite3* db, const std::string& path, const std::string& where, F&& body,
+                      StatementCache* cache = nullptr) {
+  if (auto s = exec(db, path, where, "BEGIN IMMEDIATE", cache); !s) return s;
   Status s = body();
   if (!s) {
     sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
     return s;
   }
-  if (auto c = exec(db, path, where, "COMMIT"); !c) {
+  if (auto c = exec(db, path, where, "COMMIT", cache); !c) {
     sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
     return c;
   }
@@ -351,13 +405,17 @@ Status insert_plan(sqlite3* db, const std::string& path, const std::string& uuid
   return Ok{};
 }
 
-Status insert_attempt(sqlite3* db, const std::string& path, const std::string& uuid, const AttemptRecord& a) {
-  Stmt st(db,
-          "INSERT INTO attempt (session_uuid, practice, trial, attempt, slot, top_left, top_right, bottom_left,"
-          " bottom_right, phase_top_left, phase_top_right, phase_bottom_left, phase_bottom_right, outcome,"
-          " chosen_1, chosen_2, onset_s, first_click_s, second_click_s, input_method, frames_drawn,"
-          " frames_dropped, longest_frame_s, ended_at, responder)"
-          " VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17,?18,?19,?20,?21,?22,?23,?24,?25)");
+constexpr const char* kInsertAttempt =
+    "INSERT INTO attempt (session_uuid, practice, trial, attempt, slot, top_left, top_right, bottom_left,"
+    " bottom_right, phase_top_left, phase_top_right, phase_bottom_left, phase_bottom_right, outcome,"
+    " chosen_1, chosen_2, onset_s, first_click_s, second_click_s, input_method, frames_drawn,"
+    " frames_dropped, longest_frame_s, ended_at, responder)"
+    " VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17,?18,?19,?20,?21,?22,?23,?24,?25)";
+constexpr const char* kInsertEvent = "INSERT INTO event (session_uuid, t_s, at, kind, detail) VALUES (?1,?2,?3,?4,?5)";
+
+Status insert_attempt(sqlite3* db, const std::string& path, const std::string& uuid, const AttemptRecord& a,
+                      StatementCache* cache = nullptr) {
+  Stmt st = cache ? Stmt(cache->get(kInsertAttempt)) : Stmt(db, kInsertAttempt);
   std::string where = std::string("attempt ") + (a.practice ? "practice " : "") + "trial " +
                       std::to_string(a.trial) + " attempt " + std::to_string(a.attempt);
   if (!st.ok()) return sql_error(path, where, db);
@@ -384,8 +442,9 @@ Status insert_attempt(sqlite3* db, const std::string& path, const std::string& u
   return Ok{};
 }
 
-Status insert_event(sqlite3* db, const std::string& path, const std::string& uuid, const EventRecord& e) {
-  Stmt st(db, "INSERT INTO event (session_uuid, t_s, at, kind, detail) VALUES (?1,?2,?3,?4,?5)");
+Status insert_event(sqlite3* db, const std::string& path, const std::string& uuid, const EventRecord& e,
+                    StatementCache* cache = nullptr) {
+  Stmt st = cache ? Stmt(cache->get(kInsertEvent)) : Stmt(db, kInsertEvent);
   if (!st.ok()) return sql_error(path, "event", db);
   st.bind(1, uuid);
   st.bind(2, e.t_s);
@@ -496,6 +555,7 @@ Result<SessionDb> SessionDb::create_empty(const std::string& path) {
 InputError SessionDb::close_and_remove(InputError e) {
   // A file this call created and could not complete holds nothing: it must
   // not be left to block the next attempt.
+  forget_statements();
   sqlite3_close_v2(db_);
   db_ = nullptr;
   std::error_code ec;
@@ -573,25 +633,36 @@ SessionDb SessionDb::on_engine(std::unique_ptr<SessionStorage> engine) {
 }
 
 SessionDb::SessionDb(SessionDb&& o) noexcept
-    : db_(o.db_), path_(std::move(o.path_)), session_uuid_(std::move(o.session_uuid_)), engine_(std::move(o.engine_)) {
+    : db_(o.db_),
+      path_(std::move(o.path_)),
+      session_uuid_(std::move(o.session_uuid_)),
+      engine_(std::move(o.engine_)),
+      statements_(std::move(o.statements_)) {
   o.db_ = nullptr;
 }
 
 SessionDb& SessionDb::operator=(SessionDb&& o) noexcept {
   if (this != &o) {
+    forget_statements();
     if (db_) sqlite3_close_v2(db_);
     db_ = o.db_;
     path_ = std::move(o.path_);
     session_uuid_ = std::move(o.session_uuid_);
     engine_ = std::move(o.engine_);
+    statements_ = std::move(o.statements_);
     o.db_ = nullptr;
   }
   return *this;
 }
 
 SessionDb::~SessionDb() {
+  forget_statements();
   if (db_) sqlite3_close_v2(db_);
 }
+
+void SessionDb::ForgetStatements::operator()(StatementCache* c) const { delete c; }
+
+void SessionDb::forget_statements() { statements_.reset(); }
 
 int SessionDb::schema_version() const {
   if (engine_) return engine_->schema_version();
@@ -604,7 +675,10 @@ int SessionDb::schema_version() const {
 Status SessionDb::append_attempt(const AttemptRecord& a) {
   if (engine_) return engine_->append_attempt(a);
   if (session_uuid_.empty()) return InputError{path_, "attempt", "database not opened for a session"};
-  Status s = in_transaction(db_, path_, "attempt", [&] { return insert_attempt(db_, path_, session_uuid_, a); });
+  if (!statements_) statements_.reset(new StatementCache(db_));
+  StatementCache* cache = statements_.get();
+  Status s = in_transaction(
+      db_, path_, "attempt", [&] { return insert_attempt(db_, path_, session_uuid_, a, cache); }, cache);
   if (s) checkpoint(db_);
   return s;
 }
@@ -612,7 +686,10 @@ Status SessionDb::append_attempt(const AttemptRecord& a) {
 Status SessionDb::append_event(const EventRecord& e) {
   if (engine_) return engine_->append_event(e);
   if (session_uuid_.empty()) return InputError{path_, "event", "database not opened for a session"};
-  Status s = in_transaction(db_, path_, "event", [&] { return insert_event(db_, path_, session_uuid_, e); });
+  if (!statements_) statements_.reset(new StatementCache(db_));
+  StatementCache* cache = statements_.get();
+  Status s = in_transaction(
+      db_, path_, "event", [&] { return insert_event(db_, path_, session_uuid_, e, cache); }, cache);
   if (s) checkpoint(db_);
   return s;
 }

@@ -27,6 +27,8 @@ std::string utc_now_iso8601();
 // A random RFC 4122 version-4 UUID.
 std::string new_uuid();
 
+class StatementCache;  // schema/session_db.cpp
+
 class SessionDb final : public SessionStorage {
  public:
   // Creates a new database at `path` (refuses an existing file), applies the
@@ -112,10 +114,17 @@ class SessionDb final : public SessionStorage {
   Status update_status(SessionStatus status, const std::string& ended_at);
   // Closes and deletes the file being created (and its -wal/-shm); returns `e`.
   InputError close_and_remove(InputError e);
+  // Drops the kept statements (before the connection is closed).
+  void forget_statements();
   sqlite3* db_ = nullptr;
   std::string path_;
   std::string session_uuid_;
   std::unique_ptr<SessionStorage> engine_;  // set by on_engine: everything goes there
+  // The per-trial writes' prepared statements, kept for the connection's life.
+  struct ForgetStatements {
+    void operator()(StatementCache* c) const;
+  };
+  std::unique_ptr<StatementCache, ForgetStatements> statements_;
 };
 
 }  // namespace plm::schema

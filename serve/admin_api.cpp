@@ -8,31 +8,26 @@
 #include "serve/secret.h"
 // Last: it pulls in <resolv.h>, whose _res macro breaks Eigen's headers.
 #include <httplib.h>
+#include "serve/send_reply.h"
 
 namespace plm::serve {
 namespace {
 
-void send_json(httplib::Response& res, const ApiReply& r) {
-  res.status = r.status;
-  res.set_header("Cache-Control", "no-store");
-  res.set_content(r.body.dump(), "application/json");
-}
-
 // 401 without credentials, 403 with wrong ones; the token is never logged or echoed.
 bool admin_allowed(const ApiContext& ctx, const httplib::Request& req, httplib::Response& res) {
   if (!ctx.admin_token) {
-    send_json(res, api_error(404, "admin_disabled", "no admin token configured (--admin-token-file)"));
+    send_reply(res, api_error(404, "admin_disabled", "no admin token configured (--admin-token-file)"));
     return false;
   }
   const std::string h = req.get_header_value("Authorization");
   const std::string prefix = "Bearer ";
   if (h.rfind(prefix, 0) != 0) {
     res.set_header("WWW-Authenticate", "Bearer");
-    send_json(res, api_error(401, "unauthorized", "admin token required (header Authorization: Bearer TOKEN)"));
+    send_reply(res, api_error(401, "unauthorized", "admin token required (header Authorization: Bearer TOKEN)"));
     return false;
   }
   if (!constant_time_equal(h.substr(prefix.size()), *ctx.admin_token)) {
-    send_json(res, api_error(403, "forbidden", "wrong admin token"));
+    send_reply(res, api_error(403, "forbidden", "wrong admin token"));
     return false;
   }
   return true;
@@ -51,14 +46,14 @@ nlohmann::json session_list_json(SessionRegistry& registry) {
 
 void send_session_copy(const ApiContext& ctx, const std::string& participant, httplib::Response& res) {
   if (!is_participant_id(participant))
-    return send_json(res, api_error(400, "bad_participant", "participant: expected 1-64 letters, digits, _ or -"));
+    return send_reply(res, api_error(400, "bad_participant", "participant: expected 1-64 letters, digits, _ or -"));
   std::string bytes;
   const auto unknown = [&] {
-    send_json(res, api_error(404, "unknown_participant", "participant: no session of " + participant));
+    send_reply(res, api_error(404, "unknown_participant", "participant: no session of " + participant));
   };
   if (schema::is_postgresql_url(ctx.registry.folder())) {
     auto copy = database_session_snapshot(ctx.registry.folder(), participant);
-    if (!copy) return send_json(res, api_error(500, "storage", "the session could not be copied: " + copy.error().message));
+    if (!copy) return send_reply(res, api_error(500, "storage", "the session could not be copied: " + copy.error().message));
     if (!*copy) return unknown();
     bytes = std::move(**copy);
   } else {
@@ -66,7 +61,7 @@ void send_session_copy(const ApiContext& ctx, const std::string& participant, ht
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) return unknown();
     auto copy = session_snapshot(path);
-    if (!copy) return send_json(res, api_error(500, "storage", "the session could not be copied: " + copy.error().message));
+    if (!copy) return send_reply(res, api_error(500, "storage", "the session could not be copied: " + copy.error().message));
     bytes = std::move(*copy);
   }
   res.set_header("Cache-Control", "no-store");
@@ -78,10 +73,10 @@ void send_session_copy(const ApiContext& ctx, const std::string& participant, ht
 
 void install_admin_routes(httplib::Server& server, const ApiContext& ctx) {
   server.Get("/api/v1/admin/progress", [&ctx](const httplib::Request& req, httplib::Response& res) {
-    if (admin_allowed(ctx, req, res)) send_json(res, {200, ctx.registry.progress()});
+    if (admin_allowed(ctx, req, res)) send_reply(res, {200, ctx.registry.progress()});
   });
   server.Get("/api/v1/admin/sessions", [&ctx](const httplib::Request& req, httplib::Response& res) {
-    if (admin_allowed(ctx, req, res)) send_json(res, {200, session_list_json(ctx.registry)});
+    if (admin_allowed(ctx, req, res)) send_reply(res, {200, session_list_json(ctx.registry)});
   });
   server.Get("/api/v1/admin/sessions/([^/]+)", [&ctx](const httplib::Request& req, httplib::Response& res) {
     if (admin_allowed(ctx, req, res)) send_session_copy(ctx, req.matches[1], res);

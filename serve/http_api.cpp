@@ -12,20 +12,15 @@
 #include "stimuli/json_reader.h"
 // Last: it pulls in <resolv.h>, whose _res macro breaks Eigen's headers.
 #include <httplib.h>
+#include "serve/send_reply.h"
 
 namespace plm::serve {
 namespace {
 
 const char* kTokenRoute = "/api/v1/sessions/([0-9a-f]{64})/";
 
-void send(httplib::Response& res, const ApiReply& r) {
-  res.status = r.status;
-  res.set_header("Cache-Control", "no-store");
-  res.set_content(r.body.dump(), "application/json");
-}
-
 void send_error(httplib::Response& res, int status, const std::string& code, const std::string& message) {
-  send(res, api_error(status, code, message));
+  send_reply(res, api_error(status, code, message));
 }
 
 // The request's JSON body, or the reply refusing it.
@@ -119,10 +114,10 @@ void install_session_routes(httplib::Server& server, const ApiContext& ctx) {
     if (!body) return;
     auto start = parse_start(*body);
     if (!start) return send_error(res, 400, "bad_request", start.error().to_string());
-    send(res, ctx.registry.start(start->first, start->second));
+    send_reply(res, ctx.registry.start(start->first, start->second));
   });
   server.Get(token + "screen", [&ctx](const httplib::Request& req, httplib::Response& res) {
-    if (auto s = session_of(ctx, req, res)) send(res, s->screen());
+    if (auto s = session_of(ctx, req, res)) send_reply(res, s->screen());
   });
   server.Post(token + "proceed", [&ctx](const httplib::Request& req, httplib::Response& res) {
     auto s = session_of(ctx, req, res);
@@ -131,7 +126,7 @@ void install_session_routes(httplib::Server& server, const ApiContext& ctx) {
     if (!body) return;
     auto id = parse_proceed(*body);
     if (!id) return send_error(res, 400, "bad_request", id.error().to_string());
-    send(res, s->proceed(*id));
+    send_reply(res, s->proceed(*id));
   });
   server.Post(token + "attempts", [&ctx](const httplib::Request& req, httplib::Response& res) {
     auto s = session_of(ctx, req, res);
@@ -140,7 +135,7 @@ void install_session_routes(httplib::Server& server, const ApiContext& ctx) {
     if (!body) return;
     auto report = parse_attempt_report(*body);
     if (!report) return send_error(res, 400, "bad_request", report.error().to_string());
-    send(res, s->submit(*report));
+    send_reply(res, s->submit(*report));
   });
 }
 
@@ -191,7 +186,7 @@ void install_limits(httplib::Server& server) {
 
 void install_api(httplib::Server& server, const ApiContext& ctx) {
   install_limits(server);
-  server.Get("/api/v1/study", [&ctx](const httplib::Request&, httplib::Response& res) { send(res, {200, ctx.study}); });
+  server.Get("/api/v1/study", [&ctx](const httplib::Request&, httplib::Response& res) { send_reply(res, {200, ctx.study}); });
   server.Get("/api/v1/stimuli", [&ctx](const httplib::Request& req, httplib::Response& res) {
     res.set_header("Cache-Control", "no-cache");
     res.set_header("Vary", "Accept-Encoding");

@@ -7,7 +7,10 @@
 #include "experiment/session_log.h"
 
 namespace plm::serve {
-namespace {
+
+// Named, not anonymous: OnlineSession::Core holds one (an anonymous type in a
+// member is a warning once the file is part of a unity batch).
+namespace online_session_detail {
 
 // Passes records to the session log and keeps the last attempt, so that the
 // reply is what the scheduler recorded.
@@ -25,6 +28,10 @@ class CapturingSink : public experiment::AttemptSink {
  private:
   experiment::AttemptSink& inner_;
 };
+
+}  // namespace online_session_detail
+
+namespace {
 
 // The texts as the screens show them: "{participant}" replaced (the recorded
 // configuration keeps the placeholder), as plm-experiment shows them.
@@ -46,7 +53,7 @@ struct OnlineSession::Core {
   experiment::SessionLock lock;
   schema::SessionDb db;
   experiment::SessionLog log;
-  CapturingSink sink;
+  online_session_detail::CapturingSink sink;
   experiment::TrialScheduler scheduler;
 
   Core(OpenedSession& o, const experiment::StudyConfig& shown)

@@ -7,18 +7,13 @@
 #include "stimuli/json_reader.h"
 // Last: it pulls in <resolv.h>, whose _res macro breaks Eigen's headers.
 #include <httplib.h>
+#include "serve/send_reply.h"
 
 namespace plm::serve {
 namespace {
 
 // A day of page time is far more than any session; more is a broken client.
 constexpr double kMaxPageTimeMs = 86400.0 * 1000.0;
-
-void send(httplib::Response& res, const ApiReply& r) {
-  res.status = r.status;
-  res.set_header("Cache-Control", "no-store");
-  res.set_content(r.body.dump(), "application/json");
-}
 
 double monotonic_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -78,7 +73,7 @@ void install_page_event_route(httplib::Server& server, const ApiContext& ctx) {
   // One limiter per server; its buckets are per session token.
   auto limiter = std::make_shared<PageEventLimiter>();
   server.Post("/api/v1/sessions/([0-9a-f]{64})/events",
-              [&ctx, limiter](const httplib::Request& req, httplib::Response& res) { send(res, handle(ctx, *limiter, req)); });
+              [&ctx, limiter](const httplib::Request& req, httplib::Response& res) { send_reply(res, handle(ctx, *limiter, req)); });
 }
 
 }  // namespace plm::serve

@@ -241,37 +241,46 @@ Clip to_walk_in_place(const Clip& loop) {
 
 namespace {
 
-// Pose jumps of a loop at every frame step, the wrap included, over the median step.
-// Positions are global (FK, root included), steps the mean joint displacement, metres.
-std::vector<double> jump_ratios(const Clip& loop) {
+// Global joint positions (FK, root included) of a loop, and its median
+// frame step (the mean joint displacement from one frame to the next, metres).
+struct LoopSteps {
+  std::vector<std::vector<Vec3>> P;
+  double median = 0;
+};
+
+LoopSteps loop_steps(const Clip& loop) {
   const int n = loop.frame_count();
-  const auto P = global_positions(loop);
-  const size_t J = P[0].size();
-  if (J == 0) return std::vector<double>(n, 0.0);
-  auto step = [&](int a, int b) {  // mean joint displacement from frame a to frame b
-    double s = 0;
-    for (size_t k = 0; k < J; ++k) s += (P[b][k] - P[a][k]).norm();
-    return s / J;
-  };
+  LoopSteps s{global_positions(loop), 0.0};
+  const size_t J = s.P[0].size();
+  if (J == 0) return s;
   std::vector<double> steps;
-  for (int k = 0; k + 1 < n; ++k) steps.push_back(step(k, k + 1));
-  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
-  const double median = steps[steps.size() / 2];
-  // Jump at step k -> k+1: the step minus what the neighbouring steps predict (their mean), so
-  // smooth motion scores ~0 and a pose discontinuity of one median step scores 1.
-  std::vector<double> out(n);
-  for (int k = 0; k < n; ++k) {
-    const int a = (k + n - 1) % n, b = k, c = (k + 1) % n, d = (k + 2) % n;
-    double jump = 0;
-    for (size_t j = 0; j < J; ++j) {
-      const Vec3 across = P[c][j] - P[b][j];
-      const Vec3 around = 0.5 * ((P[b][j] - P[a][j]) + (P[d][j] - P[c][j]));
-      jump += (across - around).norm();
-    }
-    jump /= J;
-    out[k] = median <= 1e-12 ? (jump <= 1e-12 ? 0.0 : std::numeric_limits<double>::infinity()) : jump / median;
+  for (int k = 0; k + 1 < n; ++k) {
+    double d = 0;
+    for (size_t j = 0; j < J; ++j) d += (s.P[k + 1][j] - s.P[k][j]).norm();
+    steps.push_back(d / J);
   }
-  return out;
+  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+  s.median = steps[steps.size() / 2];
+  return s;
+}
+
+// The jump at step k -> k+1 over the median step: the step minus what the
+// neighbouring steps predict (their mean), so smooth motion scores ~0 and a
+// pose discontinuity of one median step scores 1.
+double jump_ratio(const LoopSteps& s, int k) {
+  const int n = static_cast<int>(s.P.size());
+  const size_t J = s.P[0].size();
+  if (J == 0) return 0.0;
+  const auto& P = s.P;
+  const int a = (k + n - 1) % n, b = k, c = (k + 1) % n, d = (k + 2) % n;
+  double jump = 0;
+  for (size_t j = 0; j < J; ++j) {
+    const Vec3 across = P[c][j] - P[b][j];
+    const Vec3 around = 0.5 * ((P[b][j] - P[a][j]) + (P[d][j] - P[c][j]));
+    jump += (across - around).norm();
+  }
+  jump /= J;
+  return s.median <= 1e-12 ? (jump <= 1e-12 ? 0.0 : std::numeric_limits<double>::infinity()) : jump / s.median;
 }
 
 }  // namespace
@@ -280,13 +289,15 @@ double seam_error(const Clip& loop) {
   const int n = loop.frame_count();
   if (n < 4) return std::numeric_limits<double>::infinity();
   // The step across the wrap: last frame -> frame 0.
-  return jump_ratios(loop)[n - 1];
+  return jump_ratio(loop_steps(loop), n - 1);
 }
 
 LoopJump largest_jump(const Clip& loop) {
   const int n = loop.frame_count();
   if (n < 4) return {std::numeric_limits<double>::infinity(), 0};
-  const std::vector<double> r = jump_ratios(loop);
+  const LoopSteps s = loop_steps(loop);
+  std::vector<double> r(n);
+  for (int k = 0; k < n; ++k) r[k] = jump_ratio(s, k);
   const int k = static_cast<int>(std::max_element(r.begin(), r.end()) - r.begin());
   return {r[k], k};
 }

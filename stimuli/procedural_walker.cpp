@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "stimuli/forward_kinematics.h"
 #include "stimuli/gait_loop.h"
@@ -15,8 +16,7 @@ namespace plm {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+constexpr double kDeg = std::numbers::pi / 180.0;
 
 // ---------------------------------------------------------------------------
 // Normative sagittal gait curves (degrees against percent of the gait cycle,
@@ -47,7 +47,7 @@ struct Fourier {
   double operator()(double phase) const {
     double v = a0;
     for (size_t k = 0; k < a.size(); ++k) {
-      const double w = 2.0 * kPi * double(k + 1) * phase;
+      const double w = 2.0 * std::numbers::pi * double(k + 1) * phase;
       v += a[k] * std::cos(w) + b[k] * std::sin(w);
     }
     return v;
@@ -76,7 +76,7 @@ Fourier fit_fourier(const std::vector<Key>& keys, int harmonics = 6, int samples
     const double v = interpolate_keys(keys, phase);
     f.a0 += v / samples;
     for (int k = 0; k < harmonics; ++k) {
-      const double w = 2.0 * kPi * double(k + 1) * phase;
+      const double w = 2.0 * std::numbers::pi * double(k + 1) * phase;
       f.a[k] += 2.0 * v * std::cos(w) / samples;
       f.b[k] += 2.0 * v * std::sin(w) / samples;
     }
@@ -95,14 +95,14 @@ const GaitCurves& gait_curves() {
 }
 
 double wrap01(double phase) { return phase - std::floor(phase); }
-double cycle(double phase, double at) { return std::cos(2.0 * kPi * (phase - at)); }
+double cycle(double phase, double at) { return std::cos(2.0 * std::numbers::pi * (phase - at)); }
 
 // Raised-cosine bump of total width `width` centred at `centre` (phase units,
 // wrapping): smooth and exactly periodic.
 double bump(double phase, double centre, double width) {
   double d = wrap01(phase - centre + 0.5) - 0.5;
   if (std::abs(d) >= 0.5 * width) return 0.0;
-  return 0.5 * (1.0 + std::cos(2.0 * kPi * d / width));
+  return 0.5 * (1.0 + std::cos(2.0 * std::numbers::pi * d / width));
 }
 
 Quat rx(double a) { return axis_angle(Vec3::UnitX(), a); }
@@ -214,7 +214,7 @@ struct SplitMix64 {
   double normal() {
     for (;;) {
       const double u1 = 1.0 - uniform(), u2 = uniform();
-      const double z = std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+      const double z = std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
       if (std::abs(z) <= 2.2) return z;
     }
   }

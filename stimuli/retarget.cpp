@@ -6,6 +6,7 @@
 #include <initializer_list>
 
 #include "stimuli/forward_kinematics.h"
+#include "stimuli/sample_median.h"
 
 namespace plm {
 
@@ -129,12 +130,6 @@ double leg_length(const GlobalPose& g, const std::array<int, count>& idx) {
   for (auto [t, c, f] : {std::array<int, 3>{thigh_l, calf_l, foot_l}, std::array<int, 3>{thigh_r, calf_r, foot_r}})
     sum += (g.positions[idx[c]] - g.positions[idx[t]]).norm() + (g.positions[idx[f]] - g.positions[idx[c]]).norm();
   return sum / 2;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
 }
 
 }  // namespace
@@ -262,7 +257,7 @@ Result<Clip> retarget_to_mannequin(const Clip& source, const JointMap& map) {
   const double rest_low = mannequin_pelvis_height() +
                           std::min({gmr.positions[foot_l].y(), gmr.positions[toe_l].y(),
                                     (gmr.positions[toe_l] + m.end_offsets[toe_l]).y()});
-  const double lift = rest_low - median(lowest);
+  const double lift = rest_low - upper_median(lowest);
   for (Pose& p : out.frames) p.root_translation.y() += lift;
   for (int j = 0; j < count; ++j) {
     std::vector<Quat> track(out.frames.size());

@@ -1,6 +1,7 @@
 #include "stimuli/stimulus_set.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -238,18 +239,26 @@ std::string compute_stimulus_set_hash(const StimulusSet& set) {
     hash_double(h, w.loop.frame_rate);
     hash_double(h, static_cast<double>(w.loop.frames.size()));
     // The frames' doubles as little-endian bytes, one update per frame (the
-    // same bytes as hash_double on each, a few times faster).
+    // same bytes as hash_double on each, a few times faster). On a
+    // little-endian machine those are the doubles' own bytes: copied whole.
     std::vector<uint8_t> bytes;
     for (const Pose& p : w.loop.frames) {
-      bytes.clear();
-      auto put = [&](double v) {
-        uint64_t bits;
-        std::memcpy(&bits, &v, 8);
-        for (int i = 0; i < 8; ++i) bytes.push_back(uint8_t(bits >> (8 * i)));
+      bytes.resize(8 * (3 + 4 * p.local_rotations.size()));
+      uint8_t* out = bytes.data();
+      auto put = [&](const double* v, int n) {
+        if constexpr (std::endian::native == std::endian::little) {
+          std::memcpy(out, v, 8 * static_cast<size_t>(n));
+          out += 8 * n;
+        } else {
+          for (int k = 0; k < n; ++k) {
+            uint64_t bits;
+            std::memcpy(&bits, &v[k], 8);
+            for (int i = 0; i < 8; ++i) *out++ = uint8_t(bits >> (8 * i));
+          }
+        }
       };
-      for (int k = 0; k < 3; ++k) put(p.root_translation[k]);
-      for (const Quat& q : p.local_rotations)
-        for (int k = 0; k < 4; ++k) put(q.coeffs()[k]);
+      put(p.root_translation.data(), 3);
+      for (const Quat& q : p.local_rotations) put(q.coeffs().data(), 4);
       h.update(bytes.data(), bytes.size());
     }
   }

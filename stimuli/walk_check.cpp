@@ -9,18 +9,13 @@
 
 #include "stimuli/forward_kinematics.h"
 #include "stimuli/mannequin.h"
+#include "stimuli/sample_median.h"
 
 namespace plm {
 
 namespace {
 
 using namespace mannequin_joint;
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 Vec3 horizontal(Vec3 v) {
   v.y() = 0;
@@ -76,14 +71,14 @@ WalkMeasures measure_walk(const Clip& clip) {
   Samples s;
   for (const Pose& p : clip.frames) sample_frame(clip.skeleton, p, s);
   WalkMeasures w;
-  w.pelvis_height = median(s.pelvis);
-  w.head_rise = median(s.head);
-  w.ankle_drop = median(s.ankle);
-  w.feet_offset = median(s.feet);
-  w.toe_angle = median(s.toe);
-  w.chest_twist = median(s.twist);
-  w.knee_bend[0] = median(s.knee_l);
-  w.knee_bend[1] = median(s.knee_r);
+  w.pelvis_height = upper_median(s.pelvis);
+  w.head_rise = upper_median(s.head);
+  w.ankle_drop = upper_median(s.ankle);
+  w.feet_offset = upper_median(s.feet);
+  w.toe_angle = upper_median(s.toe);
+  w.chest_twist = upper_median(s.twist);
+  w.knee_bend[0] = upper_median(s.knee_l);
+  w.knee_bend[1] = upper_median(s.knee_r);
   return w;
 }
 

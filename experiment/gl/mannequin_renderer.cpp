@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <numbers>
 
 #include "experiment/gl/gl_util.h"
 #include "experiment/mannequin_model.h"
@@ -16,7 +17,6 @@ namespace {
 
 using namespace mannequin_joint;
 constexpr int kFloats = kInstanceFloats;
-constexpr double kPi = 3.14159265358979323846;
 
 // Shared vertex layout: position (0), normal (1); instance attributes 2..6.
 // Answers the index count.
@@ -81,7 +81,7 @@ Mat4 perspective(float fov_y_rad, float aspect, float near_m, float far_m) {
 }
 
 Mat4 camera_view(const ViewCamera& cam) {
-  const float yaw = float(cam.yaw_deg * kPi / 180.0);
+  const float yaw = float(cam.yaw_deg * std::numbers::pi / 180.0);
   const Eigen::Vector3f eye(float(cam.distance_m) * std::sin(yaw), float(cam.height_m),
                             float(cam.distance_m) * std::cos(yaw));
   const Eigen::Vector3f target(0, float(cam.target_height_m), 0);
@@ -212,7 +212,7 @@ std::array<double, 2> MannequinRenderer::standing_extent(const Mat4& view) const
 double MannequinRenderer::standing_height_px(const PixelRect& vp, const ViewCamera& cam) const {
   if (cam.figure_height_px > 0) return cam.figure_height_px;
   const auto e = standing_extent(camera_view(cam));
-  const double focal = 1.0 / std::tan(cam.fov_deg * kPi / 180.0 / 2);
+  const double focal = 1.0 / std::tan(cam.fov_deg * std::numbers::pi / 180.0 / 2);
   return focal * (e[1] - e[0]) * vp.h / 2.0;
 }
 
@@ -248,7 +248,7 @@ void MannequinRenderer::draw(const PixelRect& vp, const GlobalPose& pose, const 
     proj = perspective_focal(float(t), aspect, 0.1f, 50.0f);
     proj(1, 2) = float(t * 0.5 * (e[0] + e[1]));
   } else {
-    proj = perspective(float(cam.fov_deg * kPi / 180.0), aspect, 0.1f, 50.0f);
+    proj = perspective(float(cam.fov_deg * std::numbers::pi / 180.0), aspect, 0.1f, 50.0f);
   }
   const Mat4 view_proj = proj * view;
   const Eigen::Matrix3f vr = view.block<3, 3>(0, 0);

@@ -14,6 +14,7 @@
 #include "analysis/session_loader.h"
 #include "analysis/study_analysis.h"
 #include "analysis/trial_export.h"
+#include "cli_helpers.h"
 #include "sim_study.h"
 
 namespace pa = plm::analysis;
@@ -23,18 +24,7 @@ using nlohmann::json;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() / ("plm-balance-test-" + plm::schema::new_uuid());
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-};
+using plm::analysis::testing::TempDir;
 
 Choice shown(std::array<int, 4> s) { return Choice{0, s, s[0], s[1]}; }
 

@@ -18,7 +18,7 @@ using pa::Choice;
 
 namespace {
 
-Choice trial(std::array<int, 4> shown, int a, int b) { return Choice{0, shown, a, b}; }
+using plm::analysis::testing::trial;
 
 std::vector<std::string> group_labels(int n, int group_a) {
   std::vector<std::string> l(n);

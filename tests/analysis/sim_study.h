@@ -2,6 +2,7 @@
 // Simulated studies for the analysis tests and benchmark: choices drawn from a
 // planted distance matrix, and real session databases written through the
 // schema layer.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -43,5 +44,8 @@ std::string write_session(const std::string& path, const schema::SessionInfo& in
 // The paper's walkers: M1..M14 labelled "male", then F1..F7 labelled "female".
 std::vector<std::string> paper_walker_ids();
 std::string paper_walkers_json();
+
+// One answered trial of participant 0: the four walkers shown and the two chosen.
+inline Choice trial(std::array<int, 4> shown, int a, int b) { return Choice{0, shown, a, b}; }
 
 }  // namespace plm::analysis::testing

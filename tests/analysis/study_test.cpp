@@ -14,6 +14,7 @@
 #include "analysis/session_merge.h"
 #include "analysis/study_analysis.h"
 #include "analysis/trial_export.h"
+#include "cli_helpers.h"
 #include "sim_study.h"
 
 namespace pa = plm::analysis;
@@ -23,20 +24,9 @@ using plm::schema::SessionStatus;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() / ("plm-analysis-test-" + plm::schema::new_uuid());
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-};
+using plm::analysis::testing::TempDir;
 
-Choice trial(std::array<int, 4> shown, int a, int b) { return Choice{0, shown, a, b}; }
+using plm::analysis::testing::trial;
 
 // The hand-counted case: 5 walkers, three answered trials over W0..W3.
 const std::vector<Choice> kHand = {trial({0, 1, 2, 3}, 0, 1), trial({3, 2, 1, 0}, 1, 0), trial({2, 0, 3, 1}, 2, 3)};

@@ -19,7 +19,7 @@ using pa::Choice;
 
 namespace {
 
-Choice trial(std::array<int, 4> shown, int a, int b) { return Choice{0, shown, a, b}; }
+using plm::analysis::testing::trial;
 
 double observed_fraction(int n, const std::vector<Choice>& trials) {
   return pa::check_triangle_inequality(pa::difference_from_counts(pa::count_pairs(n, trials))).fraction;

@@ -16,6 +16,9 @@ namespace plm::e2e {
 
 namespace fs = std::filesystem;
 
+// The pipeline tests' small input files.
+inline const std::string kData = std::string(PLM_SOURCE_DIR) + "/tests/e2e/data";
+
 struct RunResult {
   int exit_code = -1;
   std::string out, err;

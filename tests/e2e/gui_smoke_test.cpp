@@ -10,7 +10,6 @@
 namespace plm::e2e {
 namespace {
 
-const std::string kData = std::string(PLM_SOURCE_DIR) + "/tests/e2e/data";
 const std::string kObservers = std::string(PLM_SOURCE_DIR) + "/experiment/observers";
 
 TEST(GuiSmoke, WindowedSimulatedSessionCompletesAndAnalyses) {

@@ -9,7 +9,6 @@
 namespace plm::e2e {
 namespace {
 
-const std::string kData = std::string(PLM_SOURCE_DIR) + "/tests/e2e/data";
 
 TEST(RealWalks, BakeRunAnalyseFit) {
   if (!fs::exists(std::string(PLM_MOCAP_DIR) + "/MANIFEST.csv"))

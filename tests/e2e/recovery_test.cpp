@@ -22,7 +22,6 @@
 namespace plm::e2e {
 namespace {
 
-const std::string kData = std::string(PLM_SOURCE_DIR) + "/tests/e2e/data";
 constexpr int kParticipants = 29;  // the paper's
 const char* const kCell = "angles-manhattan";
 

@@ -22,6 +22,9 @@ endif()
 
 if(PLM_EXPERIMENT_GL_TESTS AND TARGET plm_experiment_gl)
   add_executable(experiment_gl_test ${PLM_EXPERIMENT_GL_TESTS})
+  # Not in unity builds: the GL tests include Xlib, whose `#define Status int` would
+  # rename plm::Status in the next file.
+  set_target_properties(experiment_gl_test PROPERTIES UNITY_BUILD OFF)
   target_link_libraries(experiment_gl_test PRIVATE plm_test_common plm_test_png plm_experiment_gl)
   if(TARGET plm-experiment)
     add_dependencies(experiment_gl_test plm-experiment)

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <numbers>
 
 #include "stimuli/mannequin.h"
 #include "stimuli/procedural_walker.h"
@@ -27,7 +28,6 @@ using plm_test::load_png;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 bool have_display() { return std::getenv("DISPLAY") != nullptr; }
 
@@ -61,7 +61,7 @@ double angle_deg(double x0, double y0, double x1, double y1, double w, double h,
   const double bx = (x1 - w / 2) / px_per_cm, by = (h / 2 - y1) / px_per_cm;
   const double dot = ax * bx + ay * by + d * d;
   const double cx = ay * d - d * by, cy = d * bx - ax * d, cz = ax * by - ay * bx;
-  return std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), dot) * 180 / kPi;
+  return std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), dot) * 180 / std::numbers::pi;
 }
 
 // The vertical angle a walker's extent subtends (top edge of its top row to

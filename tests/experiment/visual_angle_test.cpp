@@ -6,21 +6,21 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "experiment/study_config.h"
 
 using namespace plm::experiment;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-double deg(double r) { return r * 180 / kPi; }
+double deg(double r) { return r * 180 / std::numbers::pi; }
 }  // namespace
 
 TEST(VisualAngle, CentredSizeIsTheExactAtanFormulaNotTheSmallAngleOne) {
   // 10 degrees at 57 cm: 2·57·tan(5°) = 9.9737 cm (the small angle would say 9.948).
-  EXPECT_NEAR(centred_size_cm(10, 57), 2 * 57 * std::tan(5 * kPi / 180), 1e-12);
+  EXPECT_NEAR(centred_size_cm(10, 57), 2 * 57 * std::tan(5 * std::numbers::pi / 180), 1e-12);
   EXPECT_NEAR(centred_size_cm(10, 57), 9.9737, 1e-4);
-  EXPECT_GT(std::abs(centred_size_cm(10, 57) - 57 * 10 * kPi / 180), 0.02);
+  EXPECT_GT(std::abs(centred_size_cm(10, 57) - 57 * 10 * std::numbers::pi / 180), 0.02);
   // The angle of two screen points, both ways round.
   EXPECT_NEAR(angle_between_deg(0, -5, 0, 5, 57), deg(2 * std::atan(5.0 / 57)), 1e-10);
   EXPECT_NEAR(angle_between_deg(0, 0, 1e-6, 0, 57), deg(1e-6 / 57), 1e-12);  // exact near 0 too
@@ -51,7 +51,7 @@ TEST(VisualAngle, GridSpacingAndWalkerHeightSubtendTheRequestedAnglesAtTheirPlac
   EXPECT_GT(h, centred_size_cm(8, 60));
   EXPECT_LT(h, 1.05 * centred_size_cm(8, 60));
   EXPECT_NEAR(L.walker_height_px, h * 1920 / 52.0, 1e-9);
-  EXPECT_NEAR(L.px_per_deg, 1920 / 52.0 * 2 * 60 * std::tan(0.5 * kPi / 180), 1e-9);
+  EXPECT_NEAR(L.px_per_deg, 1920 / 52.0 * 2 * 60 * std::tan(0.5 * std::numbers::pi / 180), 1e-9);
   EXPECT_NEAR(L.screen_width_deg, deg(2 * std::atan(26.0 / 60)), 1e-9);
   // Centres in framebuffer pixels (origin bottom left): top left is up and left.
   EXPECT_NEAR(L.centres[0][0], 960 - a * g.px_per_cm, 1e-9);

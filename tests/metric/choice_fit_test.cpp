@@ -15,7 +15,7 @@
 
 namespace {
 
-constexpr int kSamples = 32;  // N per cycle; small to keep the suite fast
+constexpr int kChoiceSamples = 32;  // N per cycle; small to keep the suite fast
 
 double unit(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0); }
 int below(std::mt19937_64& g, int n) { return std::min(n - 1, static_cast<int>(unit(g) * n)); }
@@ -31,7 +31,7 @@ World world(const plm::Metric& m) {
   auto set = plm::builtin_stimulus_set("default21");
   EXPECT_TRUE(set.ok());
   w.set = std::move(set.value());
-  for (const auto& x : w.set.walkers) w.features.push_back(plm::compute_features(x, kSamples));
+  for (const auto& x : w.set.walkers) w.features.push_back(plm::compute_features(x, kChoiceSamples));
   const int W = static_cast<int>(w.features.size());
   w.truth.assign(W * W, 0.0);
   for (int a = 0; a < W; ++a)
@@ -41,7 +41,7 @@ World world(const plm::Metric& m) {
 
 plm::Metric planted(std::vector<double> weights) {
   plm::Metric m;
-  m.samples_per_cycle = kSamples;
+  m.samples_per_cycle = kChoiceSamples;
   m.terms = {{plm::Component::angles, plm::Shaping::manhattan, 1.0, 1.0, std::move(weights)}};
   return m;
 }
@@ -90,9 +90,9 @@ plm::ChoiceTrials simulate(const World& w, int participants, double temperature,
   return t;
 }
 
-plm::TableOptions options(bool cv) {
+plm::TableOptions choice_table_options(bool cv) {
   plm::TableOptions o;
-  o.samples = kSamples;
+  o.samples = kChoiceSamples;
   o.cells = {"angles-manhattan"};
   o.cross_validate = cv;
   o.bootstrap = 0;
@@ -228,7 +228,7 @@ TEST(ChoiceFit, PlantedTruthIsRecovered) {
   const plm::Metric m = planted(kTruth);
   const World w = world(m);
   const plm::ChoiceTrials trials = simulate(w, 29, 0.1, false, 21);
-  const plm::FitTable t = plm::fit_choice_table(w.features, trials, plm::mannequin_weight_groups(), options(true));
+  const plm::FitTable t = plm::fit_choice_table(w.features, trials, plm::mannequin_weight_groups(), choice_table_options(true));
   const auto truth = truth_shares(w, m);
   const double err = max_share_error(t.cells[0].standardised, truth);
   const double rho = spearman_to_truth(w, t);
@@ -247,7 +247,7 @@ TEST(ChoiceFit, RandomAnswersAreNoBetterThanChance) {
   const plm::Metric m = planted(kTruth);
   const World w = world(m);
   const plm::ChoiceTrials trials = simulate(w, 29, 0.1, true, 21);
-  const plm::FitTable t = plm::fit_choice_table(w.features, trials, plm::mannequin_weight_groups(), options(true));
+  const plm::FitTable t = plm::fit_choice_table(w.features, trials, plm::mannequin_weight_groups(), choice_table_options(true));
   const double err = max_share_error(t.cells[0].standardised, truth_shares(w, m));
   const double rho = spearman_to_truth(w, t);
   std::cout << "random answers: CV NLL/trial " << t.cells[0].cv_nll << " ± " << t.cells[0].cv_nll_se << " (chance "

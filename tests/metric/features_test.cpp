@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "metric/clip_alignment.h"
 #include "metric/components.h"
@@ -13,7 +14,6 @@
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Mannequin at rest except the left upper arm swinging about X by amp·sin(2πf/F + ph).
 plm::Walker swinging_arm(double amp, double ph, int frames = 80, double rate = 80.0) {
@@ -26,7 +26,7 @@ plm::Walker swinging_arm(double amp, double ph, int frames = 80, double rate = 8
     plm::Pose p;
     p.local_rotations.assign(J, plm::Quat::Identity());
     p.local_rotations[plm::mannequin_joint::upperarm_l] =
-        plm::axis_angle(plm::Vec3::UnitX(), amp * std::sin(2 * kPi * f / frames + ph));
+        plm::axis_angle(plm::Vec3::UnitX(), amp * std::sin(2 * std::numbers::pi * f / frames + ph));
     w.loop.frames.push_back(p);
   }
   return w;
@@ -63,7 +63,7 @@ TEST(Velocities, CentralDifferencesAtNativeRateOfARotatingArm) {
   // Distance of the elbow from the shoulder's X axis.
   const plm::Vec3 off = w.loop.skeleton.offsets[plm::mannequin_joint::forearm_l];
   const double r = std::hypot(off.y(), off.z());
-  const double omega = 2 * kPi * rate / F;
+  const double omega = 2 * std::numbers::pi * rate / F;
   for (int f : {0, 50, 100, 173}) {
     const double t = f / rate;
     const double expected = std::abs(A * omega * std::cos(omega * t)) * r;
@@ -118,7 +118,7 @@ TEST(PhaseSearch, CyclicDiagonalMeans) {
 TEST(FrameDistance, PositionsOfTheSwingingArm) {
   // Frame 0 of an arm at +0.3 rad against the rest pose: only the forearm and hand
   // move; the elbow is displaced by the chord 2r·sin(θ/2).
-  const plm::Walker a = swinging_arm(0.3, kPi / 2, 8, 8.0), rest = swinging_arm(0.0, 0.0, 8, 8.0);
+  const plm::Walker a = swinging_arm(0.3, std::numbers::pi / 2, 8, 8.0), rest = swinging_arm(0.0, 0.0, 8, 8.0);
   plm::Metric m;
   std::vector<double> w(9, 0.0);
   w[4] = 1.0;  // forearm group: forearm_l and forearm_r

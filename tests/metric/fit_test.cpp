@@ -49,7 +49,7 @@ plm::Metric planted_metric(plm::Component comp, plm::Shaping sh, std::vector<dou
   return m;
 }
 
-plm::TableOptions options(const std::string& cell, plm::FitMethod method = plm::FitMethod::exact, int starts = 50) {
+plm::TableOptions fit_table_options(const std::string& cell, plm::FitMethod method = plm::FitMethod::exact, int starts = 50) {
   plm::TableOptions o;
   o.samples = kSamples;
   o.cells = {cell};
@@ -67,7 +67,7 @@ TEST(PlantedTruth, ExactMatrixIsFittedBackExactly) {
   const plm::Metric m = planted_metric(plm::Component::positions, plm::Shaping::manhattan, kTrueW, 0.1);
   const Planted p = plant(m);
   const auto t = plm::fit_table(p.features, p.pairs, p.target, plm::mannequin_weight_groups(),
-                                options("positions-manhattan"));
+                                fit_table_options("positions-manhattan"));
   ASSERT_EQ(t.cells.size(), 1u);
   const auto& c = t.cells[0];
   // Tolerance: 1e-6 absolute on every weight and c (exact data, exact alignment).
@@ -87,7 +87,7 @@ TEST(PlantedTruth, NoisyMatrixRecoversWeightsAndShuffledControlFitsFarWorse) {
   const double sigma = 0.05 * std::sqrt(sd);
   const Planted p = plant(m, sigma);
   const auto t = plm::fit_table(p.features, p.pairs, p.target, plm::mannequin_weight_groups(),
-                                options("positions-manhattan"));
+                                fit_table_options("positions-manhattan"));
   const auto& c = t.cells[0];
   // Tolerance: every group within 0.35 of the true weight (the largest is 2.0; head and
   // pelvis positions are partly collinear with the legs', so noise moves weight between them).
@@ -113,7 +113,7 @@ TEST(PlantedTruth, NoisyMatrixRecoversWeightsAndShuffledControlFitsFarWorse) {
   std::vector<double> shuffled;
   for (const auto& [a, b] : p.pairs) shuffled.push_back(D[perm[a]][perm[b]]);
   const auto ts = plm::fit_table(p.features, p.pairs, shuffled, plm::mannequin_weight_groups(),
-                                 options("positions-manhattan"));
+                                 fit_table_options("positions-manhattan"));
   std::printf("negative control: planted difference %.4f, shuffled %.4f (%.1fx)\n", c.difference,
               ts.cells[0].difference, ts.cells[0].difference / c.difference);
   // Stated margin: the shuffled matrix's residual is at least 3× the planted fit's.
@@ -126,9 +126,9 @@ TEST(PlantedTruth, GradientDescentAgreesWithAlternatingNnls) {
   const plm::Metric m = planted_metric(plm::Component::angles, plm::Shaping::manhattan, w, 0.05);
   const Planted p = plant(m);
   const auto ex = plm::fit_table(p.features, p.pairs, p.target, plm::mannequin_weight_groups(),
-                                 options("angles-manhattan"));
+                                 fit_table_options("angles-manhattan"));
   const auto gd = plm::fit_table(p.features, p.pairs, p.target, plm::mannequin_weight_groups(),
-                                 options("angles-manhattan", plm::FitMethod::gd, 30));
+                                 fit_table_options("angles-manhattan", plm::FitMethod::gd, 30));
   double sd = 0, mean = 0;
   for (double v : p.target) mean += v / p.target.size();
   for (double v : p.target) sd += (v - mean) * (v - mean);
@@ -145,7 +145,7 @@ TEST(PlantedTruth, PowerExponentIsFoundByTheOuterSearch) {
   const plm::Metric m = planted_metric(plm::Component::angles, plm::Shaping::power, w, 0.0, 0.5);
   const Planted p = plant(m);
   const auto t = plm::fit_table(p.features, p.pairs, p.target, plm::mannequin_weight_groups(),
-                                options("angles-power", plm::FitMethod::exact, 30));
+                                fit_table_options("angles-power", plm::FitMethod::exact, 30));
   EXPECT_NEAR(t.cells[0].n, 0.5, 0.02);
   // Float storage of log x bounds the residual away from exact zero.
   EXPECT_LT(t.cells[0].rmse, 1e-3);
@@ -223,7 +223,7 @@ TEST(Table, GroupsWithoutDifferenceAreLeftOutAndTheFitIsStableAcrossN) {
     std::vector<double> target;
     for (int a = 0; a < 21; ++a)
       for (int b = a + 1; b < 21; ++b) pairs.emplace_back(a, b), target.push_back(mn.calibrated(mn.clip_distance(f[a], f[b])));
-    plm::TableOptions o = options("angles-manhattan");
+    plm::TableOptions o = fit_table_options("angles-manhattan");
     o.samples = n;
     const auto t = plm::fit_table(f, pairs, target, plm::mannequin_weight_groups(), o);
     ASSERT_EQ(t.cells[0].excluded.size(), 9u);

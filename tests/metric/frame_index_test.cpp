@@ -199,6 +199,48 @@ TEST(FrameIndex, BoundsPruneMostFramesOfWalks) {
   EXPECT_EQ(st.evaluated, w.fdb.frames());
 }
 
+TEST(FrameIndex, ScreenTermRulesOutMostFramesTheBoundsKeepInAMixedMetric) {
+  // Mixed: a sigmoid angle term (no bound), squared positions and Manhattan
+  // velocities. The bounds alone keep many frames; the screen (the largest
+  // term, exact) leaves few for a full evaluation. Not a timing: counts.
+  const WalkData& w = walk_data();
+  const plm::FrameIndex ix = index_of(metrics()[2].second, w.fdb);
+  const plm::FrameFeatures fq = plm::pack_features(w.held_out[1]);
+  plm::FrameQueryStats st;
+  long evaluated = 0, screened = 0, queries = 0;
+  for (int i = 0; i < fq.frames(); i += 10, ++queries) {
+    ASSERT_TRUE(ix.nearest(fq, i, 10, &st).ok());
+    evaluated += st.evaluated, screened += st.screened;
+  }
+  EXPECT_GT(screened, 0);
+  EXPECT_LT(static_cast<double>(evaluated) / queries / w.fdb.frames(), 0.05);
+  EXPECT_LT(evaluated, screened / 4);
+}
+
+TEST(FrameIndex, UnstructuredDataPastTheGiveUpPointMatchesTheFullScan) {
+  // Random frames: the bounds rule out little, so after 8192 bounded frames
+  // a query screens the rest in memory order. Same frames and same floats
+  // as the full scan, for every metric (screened or not).
+  const plm::FrameFeatures fdb = plm::pack_features(plm::testing::random_features(12000, 21, 21));
+  const plm::FrameFeatures fq = plm::pack_features(plm::testing::random_features(4, 21, 22));
+  for (const auto& [name, m] : metrics()) {
+    const plm::FrameIndex pruned = index_of(m, fdb, true), full = index_of(m, fdb, false);
+    for (int q = 0; q < fq.frames(); ++q) {
+      plm::FrameQueryStats st;
+      auto a = pruned.nearest(fq, q, 10, &st), b = full.nearest(fq, q, 10);
+      ASSERT_TRUE(a.ok() && b.ok());
+      ASSERT_EQ(a->size(), b->size());
+      for (size_t r = 0; r < a->size(); ++r) {
+        EXPECT_EQ((*a)[r].frame, (*b)[r].frame) << name << " query " << q << " rank " << r;
+        EXPECT_EQ((*a)[r].distance, (*b)[r].distance) << name << " query " << q << " rank " << r;
+      }
+      if (!pruned.pruning_terms().empty()) {
+        EXPECT_LT(st.bounded, fdb.frames()) << name << ": did not give up walking";
+      }
+    }
+  }
+}
+
 TEST(FrameIndex, TiesGoToTheLowerDatabaseIndex) {
   // Frame 5's pose repeated at 17 and 40, the query equal to it: the three
   // copies come first at distance 0, in database order; a database of one

@@ -271,16 +271,17 @@ const plm::FrameFeatures& queries() {
 
 void run_queries(benchmark::State& state, const plm::FrameIndex& ix, const plm::FrameFeatures& q) {
   plm::FrameQueryStats st;
-  double evaluated = 0, bounded = 0;
+  double evaluated = 0, bounded = 0, screened = 0;
   int i = 0;
   for (auto _ : state) {
     auto r = ix.nearest(q, i, 10, &st);
     benchmark::DoNotOptimize(r.ok());
-    evaluated += st.evaluated, bounded += st.bounded;
+    evaluated += st.evaluated, bounded += st.bounded, screened += st.screened;
     i = (i + 37) % q.frames();
   }
   state.counters["evaluated"] = benchmark::Counter(evaluated, benchmark::Counter::kAvgIterations);
   state.counters["bounded"] = benchmark::Counter(bounded, benchmark::Counter::kAvgIterations);
+  state.counters["screened"] = benchmark::Counter(screened, benchmark::Counter::kAvgIterations);
   state.SetItemsProcessed(state.iterations());
 }
 

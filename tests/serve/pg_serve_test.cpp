@@ -23,7 +23,7 @@ using plm::schema::AttemptRecord;
 // A fixed seed: the same participant gets the same screens on every server.
 std::string seeded_study(const std::string& dir, int trials = 63) { return write_study(dir, trials, "\"seed\": 7, "); }
 
-std::vector<std::string> serve_args(const std::string& db, const std::string& study) {
+std::vector<std::string> pg_serve_args(const std::string& db, const std::string& study) {
   return {"--stimuli", "default21", "--config", study, "--db", db, "--threads", "32"};
 }
 
@@ -55,12 +55,6 @@ std::optional<Recorded> recorded(const std::string& url, const std::string& part
     if (info && info->participant == participant) return Recorded{*info, *db->attempts(u), *db->events(u)};
   }
   return std::nullopt;
-}
-
-int answered(const std::vector<AttemptRecord>& a) {
-  int n = 0;
-  for (const auto& x : a) n += !x.practice && x.outcome == plm::schema::Outcome::answered;
-  return n;
 }
 
 // Every acknowledged attempt is recorded with the answer the client got, and no attempt twice.
@@ -104,7 +98,7 @@ size_t lines(const std::string& s) { return size_t(std::count(s.begin(), s.end()
 
 TEST_F(PgServe, SessionsRunCreateAnswerResumeAndCompletedIsRefused) {
   const std::string dir = temp_dir("pg-session");
-  ServerProcess server(dir, serve_args(url_, seeded_study(dir)));
+  ServerProcess server(dir, pg_serve_args(url_, seeded_study(dir)));
   ASSERT_TRUE(server.start()) << server.stderr_text();
   EXPECT_NE(server.stdout_text().find("sessions in postgresql:///plm?host="), std::string::npos) << server.stdout_text();
   int port = server.port();
@@ -130,7 +124,7 @@ TEST_F(PgServe, SessionsRunCreateAnswerResumeAndCompletedIsRefused) {
   EXPECT_EQ(done->info.mode, "online");
   EXPECT_EQ(done->info.stimulus_set_hash, default21_set().hash);
   EXPECT_EQ(done->info.gl_vendor, "browser");
-  EXPECT_EQ(answered(done->attempts), 63);
+  EXPECT_EQ(answered_trials(done->attempts), 63);
   EXPECT_EQ(done->attempts.size(), p.acknowledged().size());
   expect_recorded_once(p.acknowledged(), done->attempts);
   int online_ids = 0, stops = 0;
@@ -145,7 +139,7 @@ TEST_F(PgServe, SessionsRunCreateAnswerResumeAndCompletedIsRefused) {
   EXPECT_EQ(again.status, 409);
   EXPECT_EQ(again.body["error"], "completed");
   EXPECT_EQ(again.body["completion"]["code"], "C0MPL3TE");
-  EXPECT_EQ(answered(recorded(url_, "P01")->attempts), 63);
+  EXPECT_EQ(answered_trials(recorded(url_, "P01")->attempts), 63);
   // No per-session CSV lands anywhere (there is no folder): not in the working folder either.
   EXPECT_FALSE(fs::exists("postgresql:"));
   EXPECT_EQ(server.kill_now(SIGTERM), 0);
@@ -154,7 +148,7 @@ TEST_F(PgServe, SessionsRunCreateAnswerResumeAndCompletedIsRefused) {
 
 TEST_F(PgServe, KillNineMidSessionKeepsEveryAcknowledgedAttemptOnce) {
   const std::string dir = temp_dir("pg-kill9");
-  ServerProcess server(dir, serve_args(url_, seeded_study(dir)));
+  ServerProcess server(dir, pg_serve_args(url_, seeded_study(dir)));
   ASSERT_TRUE(server.start()) << server.stderr_text();
   const int port = server.port();
   std::vector<std::unique_ptr<SimulatedParticipant>> ps;
@@ -175,7 +169,7 @@ TEST_F(PgServe, KillNineMidSessionKeepsEveryAcknowledgedAttemptOnce) {
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ASSERT_TRUE(server.start()) << server.stderr_text();
   ASSERT_EQ(server.port(), port);
-  EXPECT_TRUE(proc::poll_until([&] { auto r = recorded(url_, "K0"); return r && answered(r->attempts) >= 30; }, 30));
+  EXPECT_TRUE(proc::poll_until([&] { auto r = recorded(url_, "K0"); return r && answered_trials(r->attempts) >= 30; }, 30));
   EXPECT_EQ(server.kill_now(SIGKILL), 128 + SIGKILL);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   ASSERT_TRUE(server.start()) << server.stderr_text();
@@ -186,7 +180,7 @@ TEST_F(PgServe, KillNineMidSessionKeepsEveryAcknowledgedAttemptOnce) {
     auto r = recorded(url_, "K" + std::to_string(i));
     ASSERT_TRUE(r);
     EXPECT_EQ(p.end_screen()["status"], "completed");
-    EXPECT_EQ(answered(r->attempts), 63);
+    EXPECT_EQ(answered_trials(r->attempts), 63);
     EXPECT_EQ(p.duplicates_seen(), 0);
     EXPECT_GT(p.retries(), 0);
     expect_recorded_once(p.acknowledged(), r->attempts);
@@ -204,7 +198,7 @@ TEST_F(PgServe, KillNineMidSessionKeepsEveryAcknowledgedAttemptOnce) {
 // goes on with nothing lost or doubled.
 TEST_F(PgServe, ADatabaseRestartMidSessionIsReconnectedAndLosesNothing) {
   const std::string dir = temp_dir("pg-restart");
-  ServerProcess server(dir, serve_args(url_, seeded_study(dir)));
+  ServerProcess server(dir, pg_serve_args(url_, seeded_study(dir)));
   ASSERT_TRUE(server.start()) << server.stderr_text();
   SimulatedParticipant p("R01", style_observer(21), server.port());
   ASSERT_TRUE(p.run(15));
@@ -214,7 +208,7 @@ TEST_F(PgServe, ADatabaseRestartMidSessionIsReconnectedAndLosesNothing) {
   auto r = recorded(url_, "R01");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->info.status, plm::schema::SessionStatus::completed);
-  EXPECT_EQ(answered(r->attempts), 63);
+  EXPECT_EQ(answered_trials(r->attempts), 63);
   EXPECT_EQ(r->attempts.size(), p.acknowledged().size());
   expect_recorded_once(p.acknowledged(), r->attempts);
   server.kill_now(SIGTERM);
@@ -224,7 +218,7 @@ TEST_F(PgServe, ADatabaseRestartMidSessionIsReconnectedAndLosesNothing) {
 TEST_F(PgServe, TwoServersOnOneDatabaseNeverRunOneParticipantTwice) {
   const std::string dir = temp_dir("pg-two");
   const std::string study = seeded_study(dir);
-  ServerProcess a(dir + "/a", serve_args(url_, study)), b(dir + "/b", serve_args(url_, study));
+  ServerProcess a(dir + "/a", pg_serve_args(url_, study)), b(dir + "/b", pg_serve_args(url_, study));
   fs::create_directories(dir + "/a");
   fs::create_directories(dir + "/b");
   ASSERT_TRUE(a.start()) << a.stderr_text();
@@ -260,7 +254,7 @@ TEST_F(PgServe, PlmAnalyzeOnTheDatabaseEqualsTheSameSessionsInAFolder) {
   const std::string study = seeded_study(dir);
   fs::create_directories(dir + "/f");
   fs::create_directories(dir + "/p");
-  ServerProcess folder(dir + "/f", serve_args(dir + "/sessions", study)), pg(dir + "/p", serve_args(url_, study));
+  ServerProcess folder(dir + "/f", pg_serve_args(dir + "/sessions", study)), pg(dir + "/p", pg_serve_args(url_, study));
   ASSERT_TRUE(folder.start()) << folder.stderr_text();
   ASSERT_TRUE(pg.start()) << pg.stderr_text();
   // The same simulated participants (same ids, same observer seeds) on both servers.
@@ -333,7 +327,7 @@ TEST_F(PgServe, BadUrlsUnreachableServersAndMissingSchemaExitTwoNamingTheMaskedU
   EXPECT_NE(empty.err.find("/empty?host="), std::string::npos) << empty.err;
   EXPECT_FALSE(fs::exists(dir + "/out/matrix.json"));
   // plm-serve refuses before it listens, with the same kind of line.
-  ServerProcess server(dir, serve_args(nodb, study));
+  ServerProcess server(dir, pg_serve_args(nodb, study));
   EXPECT_FALSE(server.start());
   const std::string err = server.stderr_text();
   EXPECT_EQ(server.kill_now(SIGKILL), -1);
@@ -356,7 +350,7 @@ TEST_F(PgServe, AdminProgressCountsEarlierRunsAndTheDownloadIsALabFile) {
   const std::string dir = temp_dir("pg-admin");
   const std::string token = "pg-admin-token-0123456789abcdef";
   write_file(dir + "/admin.token", token + "\n");
-  auto args = serve_args(url_, seeded_study(dir, 5));
+  auto args = pg_serve_args(url_, seeded_study(dir, 5));
   args.insert(args.end(), {"--admin-token-file", dir + "/admin.token"});
   ServerProcess server(dir, args);
   ASSERT_TRUE(server.start()) << server.stderr_text();

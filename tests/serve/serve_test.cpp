@@ -15,7 +15,7 @@ namespace {
 using namespace serve_test;
 
 
-std::vector<std::string> serve_args(const std::string& dir, const std::string& study) {
+std::vector<std::string> folder_serve_args(const std::string& dir, const std::string& study) {
   return {"--stimuli", "default21", "--config", study, "--db", dir + "/sessions", "--threads", "48"};
 }
 
@@ -24,12 +24,6 @@ std::vector<plm::schema::AttemptRecord> attempts_of(const std::string& db) {
   EXPECT_TRUE(d) << d.error().to_string();
   if (!d) return {};
   return *d->attempts();
-}
-
-int answered(const std::vector<plm::schema::AttemptRecord>& a) {
-  int n = 0;
-  for (const auto& x : a) n += !x.practice && x.outcome == plm::schema::Outcome::answered;
-  return n;
 }
 
 // Every acknowledged attempt is in the database with the answer the client was given.
@@ -47,14 +41,15 @@ void expect_recorded(const std::vector<Acknowledged>& acked, const std::vector<p
   }
 }
 
-int run_analyze(const std::vector<std::string>& args, const std::string& dir) {
+// plm-analyze run in `dir` (its output in analyze.out and analyze.err there); its exit code.
+int analyze_exit_code(const std::vector<std::string>& args, const std::string& dir) {
   const pid_t pid = proc::spawn(analyze_exe(), args, dir + "/analyze.out", dir + "/analyze.err");
   return proc::wait_exit(pid);
 }
 
 TEST(ServeSession, FullSessionCompletesAndPlmAnalyzeReadsTheFolder) {
   const std::string dir = temp_dir("full");
-  ServerProcess server(dir, serve_args(dir, write_study(dir)));
+  ServerProcess server(dir, folder_serve_args(dir, write_study(dir)));
   ASSERT_TRUE(server.start()) << server.stderr_text();
   const int port = server.port();
   SimulatedParticipant p("P01", style_observer(11), port);
@@ -74,7 +69,7 @@ TEST(ServeSession, FullSessionCompletesAndPlmAnalyzeReadsTheFolder) {
   EXPECT_EQ(info->stimulus_set_hash, default21_set().hash);
   EXPECT_DOUBLE_EQ(info->refresh_hz, 60.0);
   const auto rec = *d->attempts();
-  EXPECT_EQ(answered(rec), 63);
+  EXPECT_EQ(answered_trials(rec), 63);
   EXPECT_EQ(rec.size(), p.acknowledged().size());
   expect_recorded(p.acknowledged(), rec);
   for (const auto& r : rec) EXPECT_EQ(r.responder, "person");
@@ -89,10 +84,10 @@ TEST(ServeSession, FullSessionCompletesAndPlmAnalyzeReadsTheFolder) {
   HttpReply again = post(port, "/api/v1/sessions", {{"participant", "P01"}});
   EXPECT_EQ(again.status, 409);
   EXPECT_EQ(again.body["error"], "completed");
-  EXPECT_EQ(answered(attempts_of(db)), 63);
+  EXPECT_EQ(answered_trials(attempts_of(db)), 63);
 
   // plm-analyze reads the folder as it reads a lab's.
-  ASSERT_EQ(run_analyze({"export", dir + "/sessions", "--csv", dir + "/trials.csv"}, dir), 0)
+  ASSERT_EQ(analyze_exit_code({"export", dir + "/sessions", "--csv", dir + "/trials.csv"}, dir), 0)
       << read_file(dir + "/analyze.err");
   const std::string csv = read_file(dir + "/trials.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), long(rec.size()) + 1);
@@ -105,7 +100,7 @@ TEST(ServeSession, FullSessionCompletesAndPlmAnalyzeReadsTheFolder) {
 
 TEST(ServeSession, RetriedAttemptCommitsOnceAndAnswersTheSame) {
   const std::string dir = temp_dir("retry");
-  ServerProcess server(dir, serve_args(dir, write_study(dir, 5)));
+  ServerProcess server(dir, folder_serve_args(dir, write_study(dir, 5)));
   ASSERT_TRUE(server.start()) << server.stderr_text();
   const int port = server.port();
   HttpReply s = post(port, "/api/v1/sessions", {{"participant", "P02"}});
@@ -161,12 +156,12 @@ int answered_now(const std::string& db) {
   auto d = plm::schema::SessionDb::open_read_only(db);
   if (!d) return -1;
   auto a = d->attempts();
-  return a ? answered(*a) : -1;
+  return a ? answered_trials(*a) : -1;
 }
 
 TEST(ServeSession, KillNineMidSessionLosesNoAcknowledgedAttemptAndCountsNothingTwice) {
   const std::string dir = temp_dir("kill9");
-  ServerProcess server(dir, serve_args(dir, write_study(dir)));
+  ServerProcess server(dir, folder_serve_args(dir, write_study(dir)));
   ASSERT_TRUE(server.start()) << server.stderr_text();
   const int port = server.port();
   std::vector<std::unique_ptr<SimulatedParticipant>> ps;
@@ -197,7 +192,7 @@ TEST(ServeSession, KillNineMidSessionLosesNoAcknowledgedAttemptAndCountsNothingT
     const std::string db = dir + "/sessions/K" + std::to_string(i) + ".sqlite";
     const auto rec = attempts_of(db);
     EXPECT_EQ(p.end_screen()["status"], "completed");
-    EXPECT_EQ(answered(rec), 63) << db;
+    EXPECT_EQ(answered_trials(rec), 63) << db;
     EXPECT_EQ(p.duplicates_seen(), 0);
     EXPECT_GT(p.retries(), 0);  // the client did see the server go away
     expect_recorded(p.acknowledged(), rec);
@@ -215,7 +210,7 @@ TEST(ServeSession, KillNineMidSessionLosesNoAcknowledgedAttemptAndCountsNothingT
     EXPECT_LE(crashes, 2) << db;
   }
   // plm-analyze accepts every session (it refuses a trial answered twice).
-  EXPECT_EQ(run_analyze({"export", dir + "/sessions", "--csv", dir + "/trials.csv"}, dir), 0)
+  EXPECT_EQ(analyze_exit_code({"export", dir + "/sessions", "--csv", dir + "/trials.csv"}, dir), 0)
       << read_file(dir + "/analyze.err");
   server.kill_now(SIGTERM);
   fs::remove_all(dir);
@@ -225,7 +220,7 @@ TEST(ServeSession, KillNineMidSessionLosesNoAcknowledgedAttemptAndCountsNothingT
 // client's retry after the restart (on a new token) gets the recorded answer.
 TEST(ServeSession, RetryAfterKillNineIsAnsweredFromTheRecord) {
   const std::string dir = temp_dir("restart-retry");
-  ServerProcess server(dir, serve_args(dir, write_study(dir, 5)));
+  ServerProcess server(dir, folder_serve_args(dir, write_study(dir, 5)));
   ASSERT_TRUE(server.start()) << server.stderr_text();
   const int port = server.port();
   HttpReply s = post(port, "/api/v1/sessions", {{"participant", "R1"}});
@@ -265,7 +260,7 @@ TEST(ServeLoad, TwentyConcurrentParticipantsComplete) {
   const std::string dir = temp_dir("load");
   const std::string admin = dir + "/admin.token";
   write_file(admin, "s3cret-admin-token-0123456789\n");
-  std::vector<std::string> args = serve_args(dir, write_study(dir));
+  std::vector<std::string> args = folder_serve_args(dir, write_study(dir));
   args.insert(args.end(), {"--admin-token-file", admin});
   ServerProcess server(dir, args);
   ASSERT_TRUE(server.start()) << server.stderr_text();
@@ -282,9 +277,9 @@ TEST(ServeLoad, TwentyConcurrentParticipantsComplete) {
   int total = 0;
   for (int i = 0; i < kParticipants; ++i) {
     const auto rec = attempts_of(dir + "/sessions/L" + std::to_string(i) + ".sqlite");
-    EXPECT_EQ(answered(rec), 63);
+    EXPECT_EQ(answered_trials(rec), 63);
     expect_recorded(ps[size_t(i)]->acknowledged(), rec);
-    total += answered(rec);
+    total += answered_trials(rec);
   }
   // The admin's progress counts them.
   HttpReply prog = get(port, "/api/v1/admin/progress", {{"Authorization", "Bearer s3cret-admin-token-0123456789"}});
@@ -294,7 +289,7 @@ TEST(ServeLoad, TwentyConcurrentParticipantsComplete) {
   EXPECT_EQ(prog.body["trials"]["answered"], total);
   EXPECT_GT(prog.body["median_rt_ms"].get<double>(), 1000.0);
   // The whole analysis over the folder.
-  EXPECT_EQ(run_analyze({dir + "/sessions", "--out", dir + "/results"}, dir), 0) << read_file(dir + "/analyze.err");
+  EXPECT_EQ(analyze_exit_code({dir + "/sessions", "--out", dir + "/results"}, dir), 0) << read_file(dir + "/analyze.err");
   EXPECT_TRUE(fs::exists(dir + "/results/matrix.json"));
   server.kill_now(SIGTERM);
   fs::remove_all(dir);
@@ -309,7 +304,7 @@ namespace {
 // behind HTTPS, took 26 s of CPU for each page load).
 TEST(ServeStimuli, AnswerIsGzipCompressedOnceAndNeverBrotli) {
   const std::string dir = temp_dir("stimuli-gzip");
-  ServerProcess server(dir, serve_args(dir, write_study(dir)));
+  ServerProcess server(dir, folder_serve_args(dir, write_study(dir)));
   ASSERT_TRUE(server.start()) << server.stderr_text();
   auto fetch = [&](const std::string& accept) {
     httplib::Client c = client(server.port());

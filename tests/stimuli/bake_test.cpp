@@ -9,6 +9,7 @@
 
 #include "stimuli/bake.h"
 #include "stimuli/stimulus_set.h"
+#include "temp_dir.h"
 
 namespace plm {
 namespace {
@@ -16,19 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // A scratch folder per test, removed afterwards.
-struct Scratch {
-  fs::path dir;
-  Scratch() {
-    dir = fs::temp_directory_path() / ("plm_bake_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Scratch() { fs::remove_all(dir); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(dir / name, std::ios::binary) << text;
-    return (dir / name).string();
-  }
-};
+using Scratch = plm_test::TempDir;  // a fresh folder, removed after the test
 
 InputError manifest_error(const Scratch& s, const std::string& text) {
   const std::string path = s.write("m.json", text);

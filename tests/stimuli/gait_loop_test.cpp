@@ -12,7 +12,6 @@
 namespace plm {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // A 15-joint stick walker: Y up, facing +Z, left = +X.
 Skeleton stick_skeleton() {
@@ -53,7 +52,7 @@ struct WalkSpec {
 };
 
 Pose walk_pose(const WalkSpec& w, double t, double z_travelled) {
-  const double phi = 2 * kPi * t / w.period_s;
+  const double phi = 2 * std::numbers::pi * t / w.period_s;
   const double a = w.amplitude(t);
   const Vec3 X = Vec3::UnitX(), Y = Vec3::UnitY();
   Pose p;
@@ -62,14 +61,14 @@ Pose walk_pose(const WalkSpec& w, double t, double z_travelled) {
   // Pelvis yaw oscillation rides on the heading; the legs and arms swing in mirrored phase.
   p.local_rotations[0] = axis_angle(Y, heading) * axis_angle(Y, a * 0.1 * std::sin(phi));
   p.local_rotations[3] = axis_angle(X, -a * 0.45 * std::sin(phi));
-  p.local_rotations[6] = axis_angle(X, -a * 0.45 * std::sin(phi + kPi));
-  p.local_rotations[4] = axis_angle(X, a * (0.5 + 0.5 * std::sin(phi - kPi / 2)) * 0.7);
-  p.local_rotations[7] = axis_angle(X, a * (0.5 + 0.5 * std::sin(phi + kPi / 2)) * 0.7);
+  p.local_rotations[6] = axis_angle(X, -a * 0.45 * std::sin(phi + std::numbers::pi));
+  p.local_rotations[4] = axis_angle(X, a * (0.5 + 0.5 * std::sin(phi - std::numbers::pi / 2)) * 0.7);
+  p.local_rotations[7] = axis_angle(X, a * (0.5 + 0.5 * std::sin(phi + std::numbers::pi / 2)) * 0.7);
   p.local_rotations[5] = axis_angle(X, a * 0.2 * std::sin(phi + 0.5));
-  p.local_rotations[8] = axis_angle(X, a * 0.2 * std::sin(phi + 0.5 + kPi));
-  p.local_rotations[9] = axis_angle(X, a * 0.35 * std::sin(phi + kPi));
+  p.local_rotations[8] = axis_angle(X, a * 0.2 * std::sin(phi + 0.5 + std::numbers::pi));
+  p.local_rotations[9] = axis_angle(X, a * 0.35 * std::sin(phi + std::numbers::pi));
   p.local_rotations[12] = axis_angle(X, a * 0.35 * std::sin(phi));
-  p.local_rotations[10] = axis_angle(X, -0.3 - a * 0.15 * std::sin(phi + kPi - 0.3));
+  p.local_rotations[10] = axis_angle(X, -0.3 - a * 0.15 * std::sin(phi + std::numbers::pi - 0.3));
   p.local_rotations[13] = axis_angle(X, -0.3 - a * 0.15 * std::sin(phi - 0.3));
   p.local_rotations[1] = axis_angle(Y, -a * 0.08 * std::sin(phi));
   // Lateral sway once per cycle, vertical bob twice per cycle, forward travel along the heading.
@@ -435,6 +434,7 @@ TEST(GaitLoop, MessagesNumberFramesAsTheSourceFile) {
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <numbers>
 
 #include "stimuli/bvh_import.h"
 #include "stimuli/joint_map.h"

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 #include <optional>
+#include <numbers>
 
 #include "stimuli/motion_map.h"
 #include "stimuli/png.h"
@@ -14,7 +15,6 @@
 namespace plm {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Root plus one child one metre above it.
 Clip two_joint_clip(const std::vector<Quat>& root_rot, const std::vector<Vec3>& root_pos, const std::vector<Quat>& child_rot) {
@@ -43,7 +43,7 @@ Clip swinging_clip(int frames, double period, double speed_per_frame, double hea
   c.frame_rate = 120;
   const Quat yaw = axis_angle(Vec3::UnitY(), heading);
   for (int f = 0; f < frames; ++f) {
-    const double phi = 2 * kPi * f / period;
+    const double phi = 2 * std::numbers::pi * f / period;
     Pose p;
     p.root_translation = yaw * Vec3(0, 0.9, speed_per_frame * f);
     p.local_rotations = {yaw, axis_angle(Vec3::UnitX(), 0.5 * std::sin(phi)),
@@ -58,7 +58,7 @@ TEST(MotionMap, HandComputedDistances) {
   // Frame 0: child straight up. Frame 1: root rolled 90 degrees about Z (no heading change), the
   // child now at (-1, 0, 0).
   // Frame 2: everything raised 0.1 m.
-  const Clip c = two_joint_clip({I, axis_angle(Vec3::UnitZ(), kPi / 2), I},
+  const Clip c = two_joint_clip({I, axis_angle(Vec3::UnitZ(), std::numbers::pi / 2), I},
                                 {Vec3::Zero(), Vec3::Zero(), Vec3(0, 0.1, 0)}, {I, I, I});
   const Eigen::MatrixXd M = motion_map(c, c);
   ASSERT_EQ(M.rows(), 3);

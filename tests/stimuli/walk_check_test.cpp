@@ -16,26 +16,14 @@
 #include "stimuli/retarget.h"
 #include "stimuli/walk_check.h"
 #include "synthetic_bvh.h"
+#include "temp_dir.h"
 
 namespace plm {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Scratch {
-  fs::path dir;
-  Scratch() {
-    dir = fs::temp_directory_path() /
-          ("plm_walk_check_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Scratch() { fs::remove_all(dir); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(dir / name, std::ios::binary) << text;
-    return (dir / name).string();
-  }
-};
+using Scratch = plm_test::TempDir;  // a fresh folder, removed after the test
 
 bool have_mocap() { return fs::exists(fs::path(PLM_MOCAP_DIR) / "MANIFEST.csv"); }
 
