@@ -185,6 +185,35 @@ TEST(SessionDb, EachAttemptIsVisibleToAnotherConnectionAtOnce) {
   }
 }
 
+TEST(SessionDb, KeptStatementsFollowTheDatabaseWhenItIsMovedAndCloseWithIt) {
+  // The per-trial writes keep their prepared statements on the connection:
+  // they must move with it (construction and assignment) and go before it
+  // closes, leaving a file another connection reads whole.
+  TempDir t;
+  auto made = SessionDb::create(t.file("s.sqlite"), make_info("P"), make_plan(4));
+  ASSERT_TRUE(made.ok());
+  SessionDb first = std::move(*made);
+  ASSERT_TRUE(first.append_attempt(make_attempt(1, 1, Outcome::answered)).ok());
+  ASSERT_TRUE(first.append_event({1.0, utc_now_iso8601(), "focus_lost", "window"}).ok());
+  SessionDb second(std::move(first));
+  ASSERT_TRUE(second.append_attempt(make_attempt(2, 1, Outcome::answered)).ok());
+  {
+    auto other = SessionDb::create(t.file("other.sqlite"), make_info("Q"), make_plan(2));
+    ASSERT_TRUE(other.ok());
+    ASSERT_TRUE(other->append_attempt(make_attempt(1, 1, Outcome::timeout)).ok());
+    *other = std::move(second);  // closes other.sqlite with its kept statements
+    ASSERT_TRUE(other->append_attempt(make_attempt(3, 1, Outcome::answered)).ok());
+    ASSERT_TRUE(other->append_event({2.0, utc_now_iso8601(), "focus_gained", "window"}).ok());
+  }
+  auto a = SessionDb::open_read_only(t.file("s.sqlite"));
+  ASSERT_TRUE(a.ok()) << a.error().to_string();
+  EXPECT_EQ(a->attempts()->size(), 3u);
+  EXPECT_EQ(a->events()->size(), 2u);
+  auto b = SessionDb::open_read_only(t.file("other.sqlite"));
+  ASSERT_TRUE(b.ok()) << b.error().to_string();
+  EXPECT_EQ(b->attempts()->size(), 1u);
+}
+
 TEST(SessionDb, AnsweredAttemptWithoutChoiceIsRefusedAndNothingWritten) {
   TempDir t;
   auto db = SessionDb::create(t.file("s.sqlite"), make_info("P"), make_plan(3));
