@@ -14,6 +14,7 @@ namespace {
 // 2e-6 of the distance; 1e-5 covers both with room to spare.
 constexpr double kSlack = 1e-5;
 constexpr int kGiveUpAfter = 8192;  // frames bounded before a query may fall back to a scan
+constexpr int kScan = 1024;         // frames per chunk of a scan in memory order
 constexpr int kPcaSample = 20000;   // frames the principal directions are estimated from
 
 // The k best (distance, database index) pairs seen so far, ascending.
@@ -56,6 +57,16 @@ double threshold(bool squared, double tau, double eta) {
   const double t = tau / (1 - kSlack);
   const double root = (squared ? std::sqrt(t) : t) + eta;
   return root / (1 - kSlack) * (root / (1 - kSlack));
+}
+
+// Sample pairs of frames for the build's estimates: fixed, spread over the
+// database (the same index for the same database).
+std::vector<std::pair<int, int>> sample_pairs(int N) {
+  std::vector<std::pair<int, int>> p;
+  const int n = std::min(N, 1024);
+  for (int s = 0; s < n; ++s)
+    p.emplace_back(static_cast<int>((s * 7919LL) % N), static_cast<int>((s * 104729LL + N / 2) % N));
+  return p;
 }
 
 }  // namespace
@@ -206,16 +217,6 @@ Result<FrameIndex> FrameIndex::build(FrameMetric metric, FrameFeatures database,
   return ix;
 }
 
-// Sample pairs of frames for the build's estimates: fixed, spread over the
-// database (the same index for the same database).
-static std::vector<std::pair<int, int>> sample_pairs(int N) {
-  std::vector<std::pair<int, int>> p;
-  const int n = std::min(N, 1024);
-  for (int s = 0; s < n; ++s)
-    p.emplace_back(static_cast<int>((s * 7919LL) % N), static_cast<int>((s * 104729LL + N / 2) % N));
-  return p;
-}
-
 void FrameIndex::order_bounds(std::vector<std::vector<float>>& y, std::vector<std::vector<float>>& residual) {
   // The walk goes along the first bound's first coordinate and stops when
   // that coordinate alone rules frames out: first the bound whose first
@@ -288,7 +289,6 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
 
   if (bounds_.empty()) {
     // Full scan, one block of distances at a time.
-    constexpr int kScan = 1024;
     float d[kScan];
     for (int f0 = 0; f0 < N; f0 += kScan) {
       const int n = std::min(kScan, N - f0);
@@ -371,12 +371,20 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
         for (size_t o = 0; o < row_bytes[c]; o += 64) __builtin_prefetch(rows[c] + o);
   };
   alignas(32) float part[2][kBlock];  // each bound's contribution to a block's bounds (the screen needs them apart)
+  // The screen term's value v at frame f of a block plus the other bounds'
+  // contributions there: a lower bound of the distance.
+  auto with_screen = [&](int f, float v) {
+    for (int b = 0; b < B; ++b)
+      if (b != screen_bound_) v += part[b][f];
+    return v;
+  };
   // Full distances of the kept frames kept[0..count) of the block at f0
   // whose lower bound lower[f − f0] is still within τ. The screen term's
   // values there (screen[f − f0]) are computed first when not given, for
   // these frames alone (its rows are a third of a frame's cache lines); the
   // distance then adds the other terms to it (the same float).
-  int kept[kBlock > 1024 ? kBlock : 1024];
+  static_assert(kBlock <= kScan);
+  int kept[kScan];
   float screen_values[kBlock];
   auto evaluate_kept = [&](int f0, int count, float* lower, const float* screen) {
     if (!screen && screen_term_ >= 0 && count > 1) {
@@ -384,12 +392,8 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
       int still = 0;
       for (int i = 0; i < count; ++i) {
         const int f = kept[i];
-        float& v = screen_values[f];
-        ev.term_values(screen_term_, *q, frame, frames_, f0 + f, f0 + f + 1, &v);
-        float with_screen = v;
-        for (int b = 0; b < B; ++b)
-          if (b != screen_bound_) with_screen += part[b][f];
-        lower[f] = std::max(lower[f], with_screen);
+        ev.term_values(screen_term_, *q, frame, frames_, f0 + f, f0 + f + 1, &screen_values[f]);
+        lower[f] = std::max(lower[f], with_screen(f, screen_values[f]));
         if (lower[f] * (1 - kSlack) <= top.tau()) kept[still++] = f;
       }
       st.screened += count;
@@ -443,10 +447,7 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
       st.screened += n;
       int count = 0;
       for (int f = 0; f < n; ++f) {
-        float with_screen = screen_values[f];
-        for (int b = 0; b < B; ++b)
-          if (b != screen_bound_) with_screen += part[b][f];
-        lbs[f] = std::max(lbs[f], with_screen);
+        lbs[f] = std::max(lbs[f], with_screen(f, screen_values[f]));
         if (lbs[f] * (1 - kSlack) <= tau) kept[count++] = f;
       }
       evaluate_kept(f0, count, lbs, screen_values);
@@ -487,8 +488,7 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
       // The bounds rule out little here (frames without structure): scan
       // the rest in memory order, which is faster than walking it.
       // With a screen term, only the frames it keeps are evaluated in full.
-      constexpr int kScan = 1024;
-      float d[kScan], lower[kScan];
+      float d[kScan];
       for (auto [from, to] : {std::pair{hi, N}, std::pair{0, lo}})
         for (int f0 = from; f0 < to; f0 += kScan) {
           const int n = std::min(kScan, to - f0);
@@ -499,13 +499,12 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
             continue;
           }
           ev.term_values(screen_term_, *q, frame, frames_, f0, f0 + n, d);
-          std::copy(d, d + n, lower);
           st.screened += n;
           const double tau = top.tau();
           int count = 0;
           for (int f = 0; f < n; ++f)
             if (d[f] * (1 - kSlack) <= tau) kept[count++] = f;
-          evaluate_kept(f0, count, lower, d);
+          evaluate_kept(f0, count, d, d);
         }
       break;
     }
