@@ -6,16 +6,12 @@
 # plm_core (no BVH import, retargeting, baking, procedural walkers, fitting,
 # figures or JSON in its public headers).
 set(PLM_METRIC_RUNTIME_SOURCES
-  clip_alignment.cpp components.cpp features.cpp metric.cpp metric_file.cpp shaping.cpp)
+  clip_alignment.cpp coarse_codes.cpp components.cpp features.cpp frame_features.cpp frame_index.cpp
+  frame_metric.cpp metric.cpp metric_file.cpp shaping.cpp)
+# What the install copies: coarse_codes.h and the float kernels are internal.
 set(PLM_METRIC_RUNTIME_PUBLIC_HEADERS
-  clip_alignment.h components.h features.h metric.h shaping.h)
-# Runtime pieces added later are listed here when present.
-foreach(name frame_features frame_metric frame_index motion_map_arrays)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
-    list(APPEND PLM_METRIC_RUNTIME_SOURCES ${name}.cpp)
-    list(APPEND PLM_METRIC_RUNTIME_PUBLIC_HEADERS ${name}.h)
-  endif()
-endforeach()
+  clip_alignment.h components.h features.h frame_features.h frame_index.h frame_metric.h metric.h
+  shaping.h)
 set(PLM_METRIC_RUNTIME_PUBLIC_HEADERS ${PLM_METRIC_RUNTIME_PUBLIC_HEADERS} PARENT_SCOPE)
 
 add_library(plm_metric_runtime ${PLM_METRIC_RUNTIME_SOURCES})

@@ -6,6 +6,8 @@
 #include <limits>
 #include <numeric>
 
+#include "metric/coarse_codes.h"
+
 namespace plm {
 namespace {
 
@@ -134,6 +136,7 @@ Result<FrameIndex> FrameIndex::build(FrameMetric metric, FrameFeatures database,
     }
     ix.bound_terms_.push_back(std::string(to_string(t.component)) + " " + to_string(t.shaping));
   }
+  ix.unbounded_terms_ = static_cast<int>(ev.terms().size() - ix.bound_terms_.size());
   if (options.prune) {
     if (!sq.scale.empty()) ix.bounds_.push_back(std::move(sq));
     if (!man.scale.empty()) ix.bounds_.push_back(std::move(man));
@@ -214,7 +217,36 @@ Result<FrameIndex> FrameIndex::build(FrameMetric metric, FrameFeatures database,
   }
   ix.frames_ = database.subset(order);
   ix.original_ = std::move(order);
+  for (Bound& b : ix.bounds_) ix.build_codes(b, ix.frames_);
   return ix;
+}
+
+void FrameIndex::build_codes(Bound& b, const FrameFeatures& sorted) const {
+  // The grid spans the database's coordinates: first their ranges, then the
+  // codes of every frame in sorted order.
+  const int D = static_cast<int>(b.scale.size());
+  if (D > coarse::kMaxDims) return;
+  const int N = sorted.frames();
+  std::vector<double> e(D), low(D, std::numeric_limits<double>::infinity()),
+      high(D, -std::numeric_limits<double>::infinity());
+  for (int f = 0; f < N; ++f) {
+    embed(b, sorted, f, e.data());
+    for (int d = 0; d < D; ++d) low[d] = std::min(low[d], e[d]), high[d] = std::max(high[d], e[d]);
+  }
+  b.code_step = coarse::step_for(low, high);
+  b.code_bytes = coarse::row_bytes(D);
+  b.codes.assign(static_cast<size_t>(N) * b.code_bytes, 0);
+  b.code_residual.resize(N);
+  b.code_norms.resize(N);
+  for (int f = 0; f < N; ++f) {
+    embed(b, sorted, f, e.data());
+    uint8_t* row = b.codes.data() + static_cast<size_t>(f) * b.code_bytes;
+    const double r = coarse::encode(low, b.code_step, e.data(), row);
+    b.code_norms[f] = coarse::squared_norm(row, b.code_bytes);
+    // Rounded up: the bound subtracts it.
+    b.code_residual[f] = std::nextafter(static_cast<float>(r), std::numeric_limits<float>::infinity());
+  }
+  b.code_low = std::move(low);
 }
 
 void FrameIndex::order_bounds(std::vector<std::vector<float>>& y, std::vector<std::vector<float>>& residual) {
@@ -304,11 +336,22 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
   std::vector<std::vector<float>> yq(B);
   std::vector<float> rq(B);
   std::vector<double> eta(B);
+  std::vector<std::vector<uint8_t>> cq(B);  // the query's coarse codes and residual per bound
+  std::vector<float> rcq(B);
+  std::vector<int32_t> ncq(B);
+  bool coarse_ok = true;
   for (int b = 0; b < B; ++b) {
     const Bound& bd = bounds_[b];
     const int D = static_cast<int>(bd.scale.size());
     std::vector<double> z(D);
     embed(bd, *q, frame, z.data());
+    coarse_ok = coarse_ok && bd.code_bytes > 0;
+    if (bd.code_bytes > 0) {
+      cq[b].resize(bd.code_bytes);
+      rcq[b] = std::nextafter(static_cast<float>(coarse::encode(bd.code_low, bd.code_step, z.data(), cq[b].data())),
+                              std::numeric_limits<float>::infinity());
+      ncq[b] = coarse::squared_norm(cq[b].data(), bd.code_bytes);
+    }
     double norm2 = 0;
     for (int d = 0; d < D; ++d) z[d] -= bd.mean[d], norm2 += z[d] * z[d];
     yq[b].resize(bd.dims);
@@ -370,7 +413,9 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
       if (only >= 0 ? c == only : uses[c] && (only == -1 || c != screen_rows || screen_shares_rows))
         for (size_t o = 0; o < row_bytes[c]; o += 64) __builtin_prefetch(rows[c] + o);
   };
-  alignas(32) float part[2][kBlock];  // each bound's contribution to a block's bounds (the screen needs them apart)
+  // Each bound's contribution to the lower bounds of a block, or of a scan
+  // chunk (the screen needs them apart).
+  alignas(32) float part[2][kScan];
   // The screen term's value v at frame f of a block plus the other bounds'
   // contributions there: a lower bound of the distance.
   auto with_screen = [&](int f, float v) {
@@ -385,7 +430,7 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
   // distance then adds the other terms to it (the same float).
   static_assert(kBlock <= kScan);
   int kept[kScan];
-  float screen_values[kBlock];
+  float screen_values[kScan];
   auto evaluate_kept = [&](int f0, int count, float* lower, const float* screen) {
     if (!screen && screen_term_ >= 0 && count > 1) {
       for (int i = 0; i < count; ++i) prefetch(f0 + kept[i], screen_rows);
@@ -411,6 +456,68 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
     }
   };
 
+  // Coarse lower bounds (metric/coarse_codes.h) of the frames f0 + f, for
+  // f = which[i], i < n (which null: f = i): each bound's contribution into
+  // part[b][f], their sum into lower[f].
+  int32_t code_sums[kScan];
+  alignas(32) float gathered[kScan], coarse_part[kScan];
+  auto coarse_bounds = [&](int f0, int n, const int* which, float* lower) {
+    using Chunk = Eigen::Map<Eigen::ArrayXf, Eigen::Aligned32>;
+    for (int b = 0; b < B; ++b) {
+      const Bound& bd = bounds_[b];
+      const coarse::CodeRows rows{bd.codes.data() + static_cast<size_t>(f0) * bd.code_bytes,
+                                  bd.code_norms.data() + f0, bd.code_bytes};
+      coarse::squared_distances(rows, n, which, cq[b].data(), ncq[b], code_sums);
+      const float* residual = bd.code_residual.data() + f0;
+      if (which)
+        for (int i = 0; i < n; ++i) gathered[i] = residual[which[i]];
+      // δ·|c − c'| − r − r', less the slack: a lower bound of |e − e'| (in
+      // float, its rounding far inside the slack), squared for squared terms.
+      // In a scan (contiguous frames) straight into part[b], else gathered.
+      Chunk s(which ? coarse_part : part[b], n);
+      s = ((Eigen::Map<const Eigen::ArrayXi>(code_sums, n).cast<float>().sqrt() * static_cast<float>(bd.code_step) -
+            rcq[b] - Eigen::Map<const Eigen::ArrayXf>(which ? gathered : residual, n)) *
+               static_cast<float>(1 - kSlack) -
+           static_cast<float>(eta[b]))
+              .max(0.0f);
+      if (bd.squared) s = s.square();
+      if (!which) {
+        Chunk sum(lower, n);
+        if (b == 0) sum = s;
+        else sum += s;
+        continue;
+      }
+      for (int i = 0; i < n; ++i) {
+        const int f = which[i];
+        part[b][f] = coarse_part[i];
+        lower[f] = (b == 0 ? 0.0f : lower[f]) + coarse_part[i];
+      }
+    }
+    st.coarse += n;
+  };
+
+  // The frames f < n with lower[f] within τ into kept; returns their count.
+  // Eight at a time (most are out in a scan): a float threshold rounded up,
+  // so it keeps every frame the double test would.
+  auto within = [&](const float* lower, int n) {
+    const float t = std::nextafter(static_cast<float>(top.tau() / (1 - kSlack)), std::numeric_limits<float>::infinity());
+    int count = 0, f = 0;
+    for (; f + 8 <= n; f += 8) {
+      bool any = false;
+      for (int j = 0; j < 8; ++j) any |= lower[f + j] <= t;
+      if (any)
+        for (int j = 0; j < 8; ++j)
+          if (lower[f + j] <= t) kept[count++] = f + j;
+    }
+    for (; f < n; ++f)
+      if (lower[f] <= t) kept[count++] = f;
+    return count;
+  };
+
+  // In the walk, the coarse bound pays where it bounds the whole distance;
+  // beside a sigmoid or power term the screen term does better.
+  const bool coarse_walk = coarse_ok && unbounded_terms_ == 0;
+  int walk_kept = 0;  // frames the projections kept in the walk
   // Bounds, then distances, of the frames of block f0 / kBlock (f0 a
   // multiple of kBlock, n its frame count).
   auto visit = [&](int f0, int n) {
@@ -438,6 +545,26 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
     const double tau = top.tau();
     int keep = 0;
     for (int f = 0; f < n; ++f) keep += !(single ? L[f] > T : lbs[f] * (1 - kSlack) > tau);
+    walk_kept += keep;
+    if (coarse_walk && 2 * keep > n) {
+      // Most of the block survives the projections: the coarse bound of what
+      // they keep, every term at a byte per coordinate (a tighter bound).
+      int count = 0;
+      for (int f = 0; f < n; ++f)
+        if (!(single ? L[f] > T : lbs[f] * (1 - kSlack) > tau)) kept[count++] = f;
+      if (single)
+        for (int i = 0; i < count; ++i) lbs[kept[i]] = static_cast<float>(contribution(b0.squared, L[kept[i]], eta[0]));
+      alignas(32) float coarse_lower[kBlock];
+      coarse_bounds(f0, count, kept, coarse_lower);
+      int still = 0;
+      for (int i = 0; i < count; ++i) {
+        const int f = kept[i];
+        lbs[f] = std::max(lbs[f], coarse_lower[f]);
+        if (lbs[f] * (1 - kSlack) <= tau) kept[still++] = f;
+      }
+      evaluate_kept(f0, still, lbs, nullptr);
+      return;
+    }
     if (2 * keep > n && screen_term_ >= 0) {
       // Most of the block survives: its screen term, exact and batched, plus
       // the bounds of the other terms is a tighter lower bound (a term is
@@ -484,14 +611,21 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
     const bool up = hi < N && !beyond(hi);
     const bool down = lo > 0 && !beyond(lo - 1);
     if (!up && !down) break;
-    if (st.bounded >= kGiveUpAfter && 2 * st.evaluated + st.screened > st.bounded) {
+    if (st.bounded >= kGiveUpAfter && 2 * walk_kept > st.bounded) {
       // The bounds rule out little here (frames without structure): scan
       // the rest in memory order, which is faster than walking it.
       // With a screen term, only the frames it keeps are evaluated in full.
-      float d[kScan];
+      // With coarse codes, only the frames their bound keeps are looked at:
+      // a byte per coordinate read for every frame, not four.
+      alignas(32) float d[kScan];
       for (auto [from, to] : {std::pair{hi, N}, std::pair{0, lo}})
         for (int f0 = from; f0 < to; f0 += kScan) {
           const int n = std::min(kScan, to - f0);
+          if (coarse_ok) {
+            coarse_bounds(f0, n, nullptr, d);
+            evaluate_kept(f0, within(d, n), d, nullptr);
+            continue;
+          }
           if (screen_term_ < 0) {
             ev.distances(*q, frame, frames_, f0, f0 + n, d);
             st.evaluated += n;

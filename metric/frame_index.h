@@ -29,6 +29,7 @@
 // gives up walking and screens the rest in memory order.
 //
 // Part of the runtime: no JSON, no import, baking or fitting.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,7 @@ struct FrameQueryStats {
   int evaluated = 0;  // frames whose full distance was computed
   int bounded = 0;    // frames whose lower bound was computed
   int screened = 0;   // frames whose screen term was computed (a cheaper, tighter bound)
+  int coarse = 0;     // frames whose coarse bound (one byte per coordinate) was computed
 };
 
 class FrameIndex {
@@ -98,6 +100,14 @@ class FrameIndex {
     // record in one stream, not m + 1 arrays (and their cache misses).
     std::vector<float> blocks;
     std::vector<int> terms;  // the metric's terms it bounds
+    // The coarse copy of every frame's e (metric/coarse_codes.h), sorted
+    // order: code_bytes per frame, each frame's |c|² and residual, the grid.
+    int code_bytes = 0;           // 0: no coarse copy (too many coordinates)
+    std::vector<uint8_t> codes;
+    std::vector<int32_t> code_norms;
+    std::vector<float> code_residual;
+    std::vector<double> code_low;
+    double code_step = 1.0;
   };
   static constexpr int kBlock = 64;  // frames per bound block
   void embed(const Bound& b, const FrameFeatures& f, int frame, double* e) const;
@@ -105,6 +115,7 @@ class FrameIndex {
   // and which term screens the blocks the bounds mostly keep.
   void order_bounds(std::vector<std::vector<float>>& y, std::vector<std::vector<float>>& residual);
   void pick_screen_term(const FrameFeatures& database);
+  void build_codes(Bound& b, const FrameFeatures& sorted) const;
 
   FrameMetric metric_;
   FrameFeatures frames_;        // the database in sorted order
@@ -112,6 +123,7 @@ class FrameIndex {
   std::vector<float> key_;      // the first bound's first projection per frame, sorted ascending
   std::vector<Bound> bounds_;   // empty: full scans
   std::vector<std::string> bound_terms_;
+  int unbounded_terms_ = 0;  // sigmoid and power terms (no bound of their own)
   int screen_term_ = -1;   // the term computed first on blocks the bounds mostly keep (-1: none)
   int screen_bound_ = -1;  // the bound that holds it (-1: none)
 };

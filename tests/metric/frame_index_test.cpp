@@ -241,6 +241,22 @@ TEST(FrameIndex, UnstructuredDataPastTheGiveUpPointMatchesTheFullScan) {
   }
 }
 
+TEST(FrameIndex, CoarseCodesLeaveFewRandomFramesForTheFloatRows) {
+  // Past the give-up point a query reads the coarse codes (a byte per
+  // coordinate) of every frame left; only the few frames their bound keeps
+  // have their float rows read (the screen term, or the full distance).
+  // Without the coarse bound every frame left is screened. Not a timing: counts.
+  const plm::FrameFeatures fdb = plm::pack_features(plm::testing::random_features(40000, 21, 23));
+  const plm::FrameFeatures fq = plm::pack_features(plm::testing::random_features(5, 21, 24));
+  const plm::FrameIndex ix = index_of(metrics()[0].second, fdb);  // positions + velocities squared
+  for (int q = 0; q < fq.frames(); ++q) {
+    plm::FrameQueryStats st;
+    ASSERT_TRUE(ix.nearest(fq, q, 10, &st).ok());
+    EXPECT_GT(st.coarse, fdb.frames() / 2) << "query " << q;
+    EXPECT_LT(st.screened + st.evaluated, fdb.frames() / 50) << "query " << q;
+  }
+}
+
 TEST(FrameIndex, TiesGoToTheLowerDatabaseIndex) {
   // Frame 5's pose repeated at 17 and 40, the query equal to it: the three
   // copies come first at distance 0, in database order; a database of one

@@ -17,6 +17,7 @@
 //                      and bounded per query
 //   BM_FrameIndexQueryRandom  the same on 100,000 random frames (no structure to prune)
 //   BM_FrameIndexQueryK, BM_FrameIndexQuerySize  a query against k and against the database size
+//   BM_CoarseSquaredDistances  the coarse bound's kernel over 100,000 rows
 //   BM_PairsJoints     pair distances against the joint count
 //   BM_FrameIndexBuild building the index of the walk database
 // items_per_second counts pose pairs (maps, pairs) or queries.
@@ -25,6 +26,7 @@
 #include <algorithm>
 #include <map>
 
+#include "metric/coarse_codes.h"
 #include "metric/components.h"
 #include "metric/frame_index.h"
 #include "metric/frame_metric.h"
@@ -271,17 +273,18 @@ const plm::FrameFeatures& queries() {
 
 void run_queries(benchmark::State& state, const plm::FrameIndex& ix, const plm::FrameFeatures& q) {
   plm::FrameQueryStats st;
-  double evaluated = 0, bounded = 0, screened = 0;
+  double evaluated = 0, bounded = 0, screened = 0, coarse = 0;
   int i = 0;
   for (auto _ : state) {
     auto r = ix.nearest(q, i, 10, &st);
     benchmark::DoNotOptimize(r.ok());
-    evaluated += st.evaluated, bounded += st.bounded, screened += st.screened;
+    evaluated += st.evaluated, bounded += st.bounded, screened += st.screened, coarse += st.coarse;
     i = (i + 37) % q.frames();
   }
   state.counters["evaluated"] = benchmark::Counter(evaluated, benchmark::Counter::kAvgIterations);
   state.counters["bounded"] = benchmark::Counter(bounded, benchmark::Counter::kAvgIterations);
   state.counters["screened"] = benchmark::Counter(screened, benchmark::Counter::kAvgIterations);
+  state.counters["coarse"] = benchmark::Counter(coarse, benchmark::Counter::kAvgIterations);
   state.SetItemsProcessed(state.iterations());
 }
 
@@ -348,6 +351,36 @@ void BM_FrameIndexQuerySize(benchmark::State& state) {
   state.SetLabel("positions+velocities squared, pruned, k = 10, " + std::to_string(n) + " frames");
 }
 BENCHMARK(BM_FrameIndexQuerySize)->Arg(10000)->Arg(30000)->Arg(100000)->Unit(benchmark::kMicrosecond);
+
+// The coarse bound's kernel alone: |c − c'|² of a query row against 100,000
+// (or 10,000) code rows of 126 coordinates (positions+velocities of 21 joints), AVX2
+// (where the CPU has it) and portable.
+void BM_CoarseSquaredDistances(benchmark::State& state) {
+  const bool portable = state.range(0) == 1;
+  const int stride = plm::coarse::row_bytes(126), n = static_cast<int>(state.range(1));
+  std::vector<uint8_t> rows(static_cast<size_t>(n) * stride), q(stride);
+  uint32_t x = 1;
+  for (auto& c : rows) c = static_cast<uint8_t>((x = x * 1664525u + 1013904223u) >> 24);
+  for (auto& c : q) c = static_cast<uint8_t>((x = x * 1664525u + 1013904223u) >> 24);
+  for (auto& c : rows) c &= plm::coarse::kLevels;
+  for (auto& c : q) c &= plm::coarse::kLevels;
+  std::vector<int32_t> norms(n), out(1024);
+  for (int f = 0; f < n; ++f) norms[f] = plm::coarse::squared_norm(rows.data() + static_cast<size_t>(f) * stride, stride);
+  const int32_t q_norm = plm::coarse::squared_norm(q.data(), stride);
+  for (auto _ : state)
+    for (int f0 = 0; f0 < n; f0 += 1024) {
+      const int m = std::min(1024, n - f0);
+      const plm::coarse::CodeRows block{rows.data() + static_cast<size_t>(f0) * stride, norms.data() + f0, stride};
+      (portable ? plm::coarse::squared_distances_portable : plm::coarse::squared_distances)(block, m, nullptr, q.data(),
+                                                                                           q_norm, out.data());
+      benchmark::DoNotOptimize(out.data());
+    }
+  state.SetItemsProcessed(state.iterations() * n);
+  state.SetLabel(std::string(portable ? "portable, " : "AVX2 where available, ") + std::to_string(n) +
+                 " rows of 128 bytes");
+}
+// 10,000 rows stay in cache: the kernel's arithmetic alone.
+BENCHMARK(BM_CoarseSquaredDistances)->ArgsProduct({{0, 1}, {100000, 10000}})->Unit(benchmark::kMicrosecond);
 
 // Pair distances against the joint count (random frames, positions squared, every joint weighted).
 void BM_PairsJoints(benchmark::State& state) {
