@@ -6,57 +6,28 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "experiment/experiment_app.h"
 #include "plm/version.h"
 #include "stimuli/cli_conventions.h"
 #include "stimuli/command_line.h"
 
-#if PLM_HAVE_GL && __has_include("experiment/gl/window_frontend.h")
-#include "experiment/gl/window_frontend.h"
-#define PLM_WINDOW 1
+#if PLM_HAVE_GL
+#include "experiment/window_module.h"
 #endif
 
 namespace {
 
+// The window front end is loaded when a window is asked for (experiment/window_module.h).
 plm::experiment::WindowHooks window_hooks() {
-  plm::experiment::WindowHooks h;
-#ifdef PLM_WINDOW
-  using namespace plm::experiment;
-  auto options = [](const WindowRequest& r) {
-    WindowOptions w;
-    w.fullscreen = r.fullscreen;
-    w.monitor = r.monitor;
-    w.width = r.width;
-    w.height = r.height;
-    w.screenshot_dir = r.screenshot_dir;
-    // Session time start_s is now: a resumed session's clock continues.
-    w.clock_origin = std::chrono::steady_clock::now() -
-                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                         std::chrono::duration<double>(r.start_s));
-    w.on_display_lost = r.on_display_lost;
-    w.participant_form = r.participant_form;
-    w.on_form_done = r.on_form_done;
-    return w;
-  };
-  h.run_session = [options](const WindowRequest& r, const plm::StimulusSet& set, const StudyConfig& c,
-                            TrialScheduler& s, Responder* o,
-                            const std::function<void(const DisplayReport&)>& ready, const std::atomic<bool>& stop) {
-    return run_windowed_session(options(r), set, c, s, o, [&](const DisplayInfo& d) {
-      ready(DisplayReport{d.gl_vendor, d.gl_renderer, d.width, d.height, d.refresh_hz, d.stimulus_size_json, d.check});
-    }, stop);
-  };
-  h.run_preview = [options](const WindowRequest& r, const plm::StimulusSet& set, const StudyConfig& c,
-                            const std::vector<std::string>& ids, int frames) {
-    return run_preview(options(r), set, c, ids, frames);
-  };
-  h.run_frame_benchmark = [options](const WindowRequest& r, const plm::StimulusSet& set, const StudyConfig& c,
-                                    int frames) { return run_frame_benchmark(options(r), set, c, frames); };
-  h.run_check = [options](const WindowRequest& r, const plm::StimulusSet& set, const StudyConfig& c) {
-    return run_display_check(options(r), set, c);
-  };
+#if PLM_HAVE_GL
+  return plm::experiment::window_hooks_from_module({"plm-experiment-window.so", PLM_WINDOW_MODULE_INSTALLED});
+#else
+  return {};
 #endif
-  return h;
 }
 
 // Seeds as plm-analyze reads them (stimuli/command_line.h): plain decimal
@@ -68,7 +39,19 @@ using plm::cli::usage_line;
 
 }  // namespace
 
+// Freed memory stays with the process for reuse instead of going back to the
+// kernel: a session start frees a set file's text and JSON, then allocates
+// the walkers' frames. Where a page's first touch is dear (about 10 us in
+// some virtual machines) reused pages are most of a headless start-up.
+static void keep_freed_memory() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
+}
+
 static int run(int argc, char** argv) {
+  keep_freed_memory();
   // First of all: a SIGTERM that arrives while the set loads must still end
   // the session as aborted, not kill the process with no database.
   plm::experiment::install_signal_handlers();

@@ -75,7 +75,9 @@ Result<std::string> read_input_file(const std::string& path, const std::string& 
                                     std::to_string(max_bytes >> 20) + " MiB this reader accepts"};
   std::ifstream in(path, std::ios::binary);
   if (!in) return InputError{path, "", "cannot open " + what + " (" + std::string(std::strerror(errno)) + ")"};
-  std::string text(static_cast<size_t>(size), '\0');
+  std::string text;
+  text.reserve(static_cast<size_t>(size) + kInputPadding);
+  text.resize(static_cast<size_t>(size));
   in.read(text.data(), static_cast<std::streamsize>(size));
   if (in.gcount() != static_cast<std::streamsize>(size)) return InputError{path, "", "cannot read " + what};
   return text;

@@ -3,6 +3,7 @@
 // plainly, what else), reading it with memory bounded by its size, and text
 // from a file made safe to quote in a one-line message. Shared by every reader
 // (BVH, JSON, joint maps, manifests).
+#include <cstddef>
 #include <string>
 #include <string_view>
 
@@ -16,8 +17,14 @@ namespace plm {
 // expected kind in messages ("no such BVH file"). Never throws.
 Status check_input_file(const std::string& path, const std::string& what);
 
-// The whole file, after check_input_file, in one allocation of its size;
-// refused when larger than `max_bytes` (memory follows what the file holds).
+// Bytes a read_input_file string holds allocated past its end (capacity()
+// >= size() + kInputPadding): what simdjson reads past a document, so it
+// parses the text in place instead of copying it.
+constexpr size_t kInputPadding = 64;
+
+// The whole file, after check_input_file, in one allocation of its size
+// (plus kInputPadding); refused when larger than `max_bytes` (memory follows
+// what the file holds).
 Result<std::string> read_input_file(const std::string& path, const std::string& what,
                                     unsigned long long max_bytes);
 

@@ -7,6 +7,8 @@
 
 #include "stimuli/input_file.h"
 
+static_assert(plm::kInputPadding >= simdjson::SIMDJSON_PADDING, "read_input_file pads for simdjson");
+
 namespace plm {
 
 namespace {
@@ -82,20 +84,26 @@ bool from_simdjson(simdjson::dom::element e, Json& out) {
   return false;
 }
 
+// simdjson's parse of `text`, in place when it has simdjson's padding
+// allocated past its end (read_input_file's strings do; else one copy).
+// `text` is released once simdjson has it (its strings are then in the
+// parser's buffer), so the values built reuse its memory: a set file's text
+// is 600 pages that need not be touched twice. nullopt (text kept) when
+// simdjson refuses it.
 template <class Json>
-std::optional<Json> parse_fast(const std::string& text) {
+std::optional<Json> parse_fast(std::string& text) {
   simdjson::dom::parser parser;
   simdjson::dom::element root;
-  if (parser.parse(text.data(), text.size(), true).get(root) != simdjson::SUCCESS) return std::nullopt;
+  const bool copy = text.capacity() < text.size() + simdjson::SIMDJSON_PADDING;
+  if (parser.parse(text.data(), text.size(), copy).get(root) != simdjson::SUCCESS) return std::nullopt;
+  std::string().swap(text);
   Json out;
   if (!from_simdjson(root, out)) return std::nullopt;
   return out;
 }
 
 template <class Json>
-Result<Json> parse_text(const std::string& text, const std::string& file) {
-  if (text.size() >= kFastParseBytes)
-    if (std::optional<Json> fast = parse_fast<Json>(text)) return std::move(*fast);
+Result<Json> parse_with_nlohmann(const std::string& text, const std::string& file) {
   try {
     return Json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
@@ -106,10 +114,25 @@ Result<Json> parse_text(const std::string& text, const std::string& file) {
 }
 
 template <class Json>
+Result<Json> parse_text(std::string&& text, const std::string& file) {
+  if (text.size() >= kFastParseBytes) {
+    if (std::optional<Json> fast = parse_fast<Json>(text)) return std::move(*fast);
+    if (text.empty()) return InputError{file, "", "not valid JSON"};  // released, then refused: not expected
+  }
+  return parse_with_nlohmann<Json>(text, file);
+}
+
+template <class Json>
+Result<Json> parse_text(const std::string& text, const std::string& file) {
+  if (text.size() >= kFastParseBytes) return parse_text<Json>(std::string(text), file);
+  return parse_with_nlohmann<Json>(text, file);
+}
+
+template <class Json>
 Result<Json> read_file(const std::string& path, const std::string& what, size_t max_bytes) {
   auto text = read_input_file(path, what, max_bytes);
   if (!text) return text.error();
-  return parse_text<Json>(*text, path);
+  return parse_text<Json>(std::move(*text), path);
 }
 
 }  // namespace

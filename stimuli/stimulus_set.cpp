@@ -95,15 +95,19 @@ Result<Skeleton> read_skeleton(const Reader& r, const json& j) {
 
 // One frame's values [tx,ty,tz, w,x,y,z per joint] as a pose: finite numbers
 // and unit quaternions, whichever encoding they came in.
-Result<Pose> pose_from_values(const Reader& r, const double* v, int joints, const std::string& key) {
+// A frame's values; its key in messages is `key`, or key[frame] when frame >= 0
+// (built only for a message: a set has thousands of frames).
+Result<Pose> pose_from_values(const Reader& r, const double* v, int joints, const std::string& key, long frame = -1) {
+  auto at = [&] { return frame < 0 ? key : key + "[" + std::to_string(frame) + "]"; };
   const size_t want = 3 + 4 * static_cast<size_t>(joints);
   for (size_t i = 0; i < want; ++i)
-    if (!std::isfinite(v[i])) return r.fail(key + "[" + std::to_string(i) + "]", "expected a finite number");
+    if (!std::isfinite(v[i])) return r.fail(at() + "[" + std::to_string(i) + "]", "expected a finite number");
   Pose p;
   p.root_translation = Vec3(v[0], v[1], v[2]);
+  p.local_rotations.reserve(joints);
   for (int j = 0; j < joints; ++j) {
     Quat q(v[3 + 4 * j], v[4 + 4 * j], v[5 + 4 * j], v[6 + 4 * j]);
-    if (std::abs(q.norm() - 1.0) > 1e-6) return r.fail(key, "rotation of joint " + std::to_string(j) + " is not a unit quaternion");
+    if (std::abs(q.norm() - 1.0) > 1e-6) return r.fail(at(), "rotation of joint " + std::to_string(j) + " is not a unit quaternion");
     p.local_rotations.push_back(q);
   }
   return p;
@@ -144,13 +148,16 @@ Result<std::vector<Pose>> read_frame_block(const Reader& r, const json& block, i
   if (!block.is_object()) return r.fail(key, "expected a frame block object (format version 2)");
   JsonObjectReader f(block, r.file, key + ".");
   f.required("encoding").required("count").required("values_per_frame").required("data");
-  std::string encoding, data;
+  std::string encoding;
   int count = 0, per_frame = 0;
   f.string("encoding", encoding);
   f.integer("count", count, 2, 1 << 24);
   f.integer("values_per_frame", per_frame, 3, 1 << 16);
-  f.string("data", data);
+  // The data read where it is, not copied (a walker's is 100 KB or more).
+  const json* data_value = f.value("data");
+  if (data_value && !data_value->is_string()) f.fail("data", "expected a string, found " + json_type_name(*data_value));
   if (auto e = f.finish()) return *e;
+  const std::string& data = data_value->get_ref<const std::string&>();
   if (encoding != "base64-f64le") return r.fail(key + ".encoding", "unknown encoding \"" + printable(encoding) + "\" (expected \"base64-f64le\")");
   const size_t want = 3 + 4 * static_cast<size_t>(joints);
   if (static_cast<size_t>(per_frame) != want)
@@ -165,7 +172,7 @@ Result<std::vector<Pose>> read_frame_block(const Reader& r, const json& block, i
   std::vector<double> v(want);
   for (int i = 0; i < count; ++i) {
     for (size_t k = 0; k < want; ++k) v[k] = double_from_le(bytes->data() + (i * want + k) * 8);
-    auto p = pose_from_values(r, v.data(), joints, key + "[" + std::to_string(i) + "]");
+    auto p = pose_from_values(r, v.data(), joints, key, i);
     if (!p) return p.error();
     out.push_back(std::move(*p));
   }

@@ -28,7 +28,15 @@ if grep -rlE '#include [<"](nlohmann/|stimuli/(bvh_import|bake|retarget|gait_loo
   echo "an installed header includes JSON or offline code"; exit 1
 fi
 libs=$(cd "$prefix" && find . -name '*.a' -o -name '*.so' | sed 's|.*/||' | sort | tr '\n' ' ')
-[ "$libs" = "libplm_core.a libplm_metric_runtime.a " ] || { echo "installed libraries: $libs"; exit 1; }
+want_libs="libplm_core.a libplm_metric_runtime.a "
+# With the GUI: plm-experiment's window front end, a module in <libdir>/plm.
+window_module=""
+if [ -f "$build_dir/experiment/plm-experiment-window.so" ]; then
+  want_libs="${want_libs}plm-experiment-window.so "
+  window_module=$(find "$prefix" -path '*/plm/plm-experiment-window.so')
+  [ -n "$window_module" ] || { echo "the window module is not in <libdir>/plm"; exit 1; }
+fi
+[ "$libs" = "$want_libs" ] || { echo "installed libraries: $libs (want $want_libs)"; exit 1; }
 
 # No offline symbol defined in the runtime libraries or linked into the example.
 offline='plm::(parse_bvh|import_bvh|retarget|make_gait_loop|bake|builtin_stimulus_set|generate_gait_loop|nnls|fit_|FitTable|write_png|encode_png|check_walk|open_stimulus_set)|stbi_|cairo_'
@@ -59,4 +67,14 @@ set +e
 code=$?
 set -e
 [ "$code" -eq 2 ] && [ "$(wc -l < "$scratch/err")" -eq 1 ]
+# The installed plm-experiment finds its installed window module: a one-frame
+# preview (with a display), or the display's error, not a missing module.
+if [ -n "$window_module" ]; then
+  set +e
+  "$prefix/bin/plm-experiment" --preview "$scratch/default21.json" M1 --preview-frames 1 >/dev/null 2>"$scratch/err"
+  code=$?
+  set -e
+  if grep -q "window front end" "$scratch/err"; then echo "installed plm-experiment: $(cat "$scratch/err")"; exit 1; fi
+  if [ -n "${DISPLAY:-}" ] && [ "$code" -ne 0 ]; then echo "installed preview failed: $(cat "$scratch/err")"; exit 1; fi
+fi
 rm -rf "$scratch"

@@ -434,6 +434,26 @@ TEST(PlmExperiment, BadInputsExitTwoWithOneLineAndTouchNothing) {
   EXPECT_FALSE(fs::exists(db));
 }
 
+TEST(PlmExperiment, WindowModuleLoadsOnlyForAWindowAndABrokenOneIsOneLine) {
+  // The window front end is a module loaded when a window is asked for
+  // (experiment/window_module.h): a headless session never touches it, and a
+  // module that does not load is one line and exit 2, with no database left.
+  if (!fs::exists(PLM_BINARY_DIR "/experiment/plm-experiment-window.so"))
+    GTEST_SKIP() << "this build has no window front end (PLM_BUILD_GUI off)";
+  TempDir t;
+  const std::string broken = t.write("plm-experiment-window.so", "not a shared library\n");
+  setenv("PLM_WINDOW_MODULE", broken.c_str(), 1);
+  const Exec headless = run(t, {"--participant", "P", "--db", t.file("h.sqlite"), "--headless", "--simulate",
+                                kObserver, "--seed", "3"});
+  const Exec windowed = run(t, {"--participant", "P", "--db", t.file("w.sqlite"), "--simulate", kObserver});
+  unsetenv("PLM_WINDOW_MODULE");
+  EXPECT_EQ(headless.code, 0) << headless.err;
+  EXPECT_EQ(windowed.code, 2) << windowed.err;
+  EXPECT_EQ(lines(windowed.err), 1) << windowed.err;
+  EXPECT_NE(windowed.err.find(broken + ": the window front end does not load ("), std::string::npos) << windowed.err;
+  EXPECT_FALSE(fs::exists(t.file("w.sqlite")));
+}
+
 TEST(PlmExperiment, HelpAndVersion) {
   TempDir t;
   Exec v = run(t, {"--version"});

@@ -95,6 +95,28 @@ TEST(ReadJsonFile, LargeDocumentsParseToTheValueNlohmannBuilds) {
   EXPECT_EQ(ordered->begin().key(), "ints");
 }
 
+TEST(ReadJsonFile, LargeDocumentsSimdjsonTakesWholeParseToTheSameValue) {
+  // Without the integer beyond 64 bits (which simdjson refuses, so that the
+  // document above is parsed again by nlohmann), simdjson builds the whole
+  // value, in place in the file's text: the same value and number types.
+  Scratch s;
+  std::string text = large_document("");
+  const std::string big = ", 123456789012345678901234567890";
+  text.erase(text.find(big), big.size());
+  auto got = read_json_file(s.write("large-fast.json", text));
+  ASSERT_TRUE(got.ok()) << got.error().to_string();
+  const json want = json::parse(text);
+  EXPECT_EQ(got->dump(), want.dump());
+  for (size_t i = 0; i < want["ints"].size(); ++i)
+    EXPECT_EQ((*got)["ints"][i].is_number_unsigned(), want["ints"][i].is_number_unsigned()) << i;
+  EXPECT_EQ((*got)["dup"], 2);
+  EXPECT_EQ((*got)["frames"].get_ref<const std::string&>().size(), 300000u);
+  // The same text given as a string (no padding past its end: simdjson copies it).
+  auto from_text = plm::parse_json_text(text, "text.json");
+  ASSERT_TRUE(from_text.ok()) << from_text.error().to_string();
+  EXPECT_EQ(from_text->dump(), want.dump());
+}
+
 TEST(ReadJsonFile, LargeMalformedDocumentsGiveLineAndColumn) {
   Scratch s;
   auto bad = read_json_file(s.write("bad.json", large_document(",\n \"x\": tru")));

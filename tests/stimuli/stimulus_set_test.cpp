@@ -131,6 +131,7 @@ TEST(StimulusSetFile, BrokenFrameBlocksNameTheirKey) {
       {"truncated", [](json& f) { f["data"] = f["data"].get<std::string>().substr(0, 400); }, "walkers[0].frames.data"},
       {"unknown key", [](json& f) { f["extra"] = 1; }, "walkers[0].frames.extra"},
       {"missing data", [](json& f) { f.erase("data"); }, "walkers[0].frames.data"},
+      {"data not a string", [](json& f) { f["data"] = 12; }, "walkers[0].frames.data: expected a string, found 12"},
       {"array in v2", [](json& f) { f = json::array({json::array({0, 0, 0})}); }, "walkers[0].frames"},
   };
   for (const Case& c : cases) {
