@@ -40,16 +40,30 @@ const std::vector<Key> kAnkleDorsiflexion = {
 const std::vector<Key> kToeExtension = {
     {0, 4}, {10, 0}, {40, 0}, {50, 8}, {57, 20}, {63, 24}, {69, 10}, {77, 0}, {90, 2}, {100, 4}};
 
+constexpr int kHarmonics = 6;
+
+// cos and sin of w_k = 2πkφ, k = 1..kHarmonics, at one phase: what every
+// curve of a leg needs there, computed once (they were computed per curve:
+// three quarters of a built-in set's trigonometry). The same w_k, so the same
+// values.
+struct Harmonics {
+  double cos_w[kHarmonics], sin_w[kHarmonics];
+  explicit Harmonics(double phase) {
+    for (int k = 0; k < kHarmonics; ++k) {
+      const double w = 2.0 * std::numbers::pi * double(k + 1) * phase;
+      cos_w[k] = std::cos(w);
+      sin_w[k] = std::sin(w);
+    }
+  }
+};
+
 // A periodic curve as a truncated Fourier series: value(φ) = a0 + Σ a_k cos 2πkφ + b_k sin 2πkφ.
 struct Fourier {
   double a0 = 0;
-  std::vector<double> a, b;  // harmonics 1..K
-  double operator()(double phase) const {
+  double a[kHarmonics] = {}, b[kHarmonics] = {};  // harmonics 1..kHarmonics
+  double operator()(const Harmonics& h) const {
     double v = a0;
-    for (size_t k = 0; k < a.size(); ++k) {
-      const double w = 2.0 * std::numbers::pi * double(k + 1) * phase;
-      v += a[k] * std::cos(w) + b[k] * std::sin(w);
-    }
+    for (int k = 0; k < kHarmonics; ++k) v += a[k] * h.cos_w[k] + b[k] * h.sin_w[k];
     return v;
   }
 };
@@ -67,18 +81,27 @@ double interpolate_keys(const std::vector<Key>& keys, double phase) {
 
 // Few harmonics keep the trajectories smooth (the key points are a polyline)
 // while keeping the double hump of the knee and the push-off of the ankle.
-Fourier fit_fourier(const std::vector<Key>& keys, int harmonics = 6, int samples = 360) {
+// The harmonics at the fit's sample phases, shared by the four curves.
+constexpr int kFitSamples = 360;
+const std::vector<Harmonics>& fit_harmonics() {
+  static const std::vector<Harmonics> h = [] {
+    std::vector<Harmonics> out;
+    for (int s = 0; s < kFitSamples; ++s) out.emplace_back(double(s) / kFitSamples);
+    return out;
+  }();
+  return h;
+}
+
+Fourier fit_fourier(const std::vector<Key>& keys) {
   Fourier f;
-  f.a.assign(harmonics, 0.0);
-  f.b.assign(harmonics, 0.0);
-  for (int s = 0; s < samples; ++s) {
-    const double phase = double(s) / samples;
+  const std::vector<Harmonics>& h = fit_harmonics();
+  for (int s = 0; s < kFitSamples; ++s) {
+    const double phase = double(s) / kFitSamples;
     const double v = interpolate_keys(keys, phase);
-    f.a0 += v / samples;
-    for (int k = 0; k < harmonics; ++k) {
-      const double w = 2.0 * std::numbers::pi * double(k + 1) * phase;
-      f.a[k] += 2.0 * v * std::cos(w) / samples;
-      f.b[k] += 2.0 * v * std::sin(w) / samples;
+    f.a0 += v / kFitSamples;
+    for (int k = 0; k < kHarmonics; ++k) {
+      f.a[k] += 2.0 * v * h[s].cos_w[k] / kFitSamples;
+      f.b[k] += 2.0 * v * h[s].sin_w[k] / kFitSamples;
     }
   }
   return f;
@@ -116,17 +139,18 @@ struct LegAngles {
 
 LegAngles leg_angles(const GaitStyle& s, double phase) {
   const GaitCurves& c = gait_curves();
+  const Harmonics h(phase);
   LegAngles l;
   // Stride scales the hip excursion about its mean (longer steps, same posture).
-  l.hip = c.hip.a0 + s.stride * (c.hip(phase) - c.hip.a0);
+  l.hip = c.hip.a0 + s.stride * (c.hip(h) - c.hip.a0);
   // Knee flexion scales above its heel-strike value; never hyperextended.
   const double knee0 = 4.0 * kDeg;
-  l.knee = std::max(0.5 * kDeg, knee0 + s.knee_flexion * (c.knee(phase) - knee0));
+  l.knee = std::max(0.5 * kDeg, knee0 + s.knee_flexion * (c.knee(h) - knee0));
   // Vertical bob: extra plantarflexion in mid/late stance lifts the heel, so
   // the contact solve raises the body on that leg.
   const double heel_rise = s.vertical_bob * bump(phase, 0.36, 0.4);
-  l.ankle = c.ankle(phase) - heel_rise;
-  l.toe = std::max(0.0, c.toe(phase)) + heel_rise;
+  l.ankle = c.ankle(h) - heel_rise;
+  l.toe = std::max(0.0, c.toe(h)) + heel_rise;
   return l;
 }
 
@@ -139,20 +163,22 @@ Pose pose_at(const GaitStyle& s, double phase) {
   // Pelvis: yaw brings the leading leg's hip forward (left forward at left
   // heel strike, and +X is left so that is a negative yaw); obliquity drops
   // the swing side just after heel strike; small anterior tilt twice a cycle.
-  const double yaw = -s.pelvis_rotation * cycle(phase, 0.0);
+  // The two phases several joints follow, computed once (the same values).
+  const double at_strike = cycle(phase, 0.0), at_mid_stance = cycle(phase, 0.28);
+  const double yaw = -s.pelvis_rotation * at_strike;
   const double obliquity = s.pelvis_obliquity * cycle(phase, 0.15);
   const double tilt = 0.02 * cycle(2.0 * phase, 0.1);
   const Quat pelvis_q = ry(yaw) * rz(obliquity) * rx(tilt);
   p.local_rotations[pelvis] = pelvis_q;
   // Lateral sway toward the stance leg (peak at mid-stance), small fore-aft
   // surge twice a cycle (the body slows in early stance).
-  const double sway = s.hip_sway * cycle(phase, 0.28);
+  const double sway = s.hip_sway * at_mid_stance;
   p.root_translation = Vec3(sway, 0.0, 0.008 * cycle(2.0 * phase, 0.15));
 
   // Thorax: forward lean, counter-rotation against the pelvis and lateral roll
   // over the stance leg (shoulder sway); split between spine and chest.
-  const double thorax_yaw = 0.6 * s.shoulder_sway * cycle(phase, 0.0);
-  const double thorax_roll = -s.shoulder_sway * cycle(phase, 0.28);
+  const double thorax_yaw = 0.6 * s.shoulder_sway * at_strike;
+  const double thorax_roll = -s.shoulder_sway * at_mid_stance;
   const Quat thorax = ry(thorax_yaw) * rz(thorax_roll) * rx(s.trunk_lean);
   const Quat trunk_local = pelvis_q.conjugate() * thorax;
   const Quat spine_q = Quat::Identity().slerp(0.5, trunk_local).normalized();
@@ -170,12 +196,12 @@ Pose pose_at(const GaitStyle& s, double phase) {
   for (int side = 0; side < 2; ++side) {
     const bool left = side == 0;
     const double sign = left ? 1.0 : -1.0;  // mirror rotations about Y and Z
-    const double forward = cycle(phase, left ? 0.5 : 0.0);
+    const double forward = left ? cycle(phase, 0.5) : at_strike;
     const double flexion = -0.05 + s.arm_swing * forward;
     const double elbow = std::max(0.05, s.elbow_flexion + 0.35 * s.arm_swing * forward);
     // Clavicle: shoulder comes forward with the arm and lifts with the roll.
     const double protraction = 0.12 * s.arm_swing * forward;
-    const double elevation = 0.3 * s.shoulder_sway * cycle(phase, left ? 0.78 : 0.28);
+    const double elevation = 0.3 * s.shoulder_sway * (left ? cycle(phase, 0.78) : at_mid_stance);
     p.local_rotations[left ? clavicle_l : clavicle_r] = ry(-sign * protraction) * rz(sign * elevation);
     p.local_rotations[left ? upperarm_l : upperarm_r] = rz(sign * s.arm_abduction) * rx(-flexion);
     p.local_rotations[left ? forearm_l : forearm_r] = rx(-elbow);

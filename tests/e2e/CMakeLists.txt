@@ -14,7 +14,11 @@ target_link_libraries(e2e_gui_tests PRIVATE plm_test_common plm_schema)
 # unquoted, so a list splits into stray key/value pairs and the resource lock
 # is lost (these windows then ran beside the other GUI tests on one display).
 # "e2e_gui" still matches both `ctest -L gui` and `-L e2e` (labels are regexes).
-gtest_discover_tests(e2e_gui_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e_gui RESOURCE_LOCK x_display TIMEOUT 300)
+# RUN_SERIAL: a windowed replay clicks on the real clock within 20 ms of the
+# recording (kWindowReplayToleranceS); beside a CPU-heavy test on a 2-core
+# machine its input thread once woke later than that.
+gtest_discover_tests(e2e_gui_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e_gui RESOURCE_LOCK x_display TIMEOUT 300
+  RUN_SERIAL TRUE)
 
 # The executables must be built before these tests run.
 foreach(tool plm-stimuli plm-experiment plm-analyze plm-fit)
