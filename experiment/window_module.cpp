@@ -30,7 +30,7 @@ std::filesystem::path executable_folder() {
 
 // dlopen the first candidate that exists; its entry fills the hooks. The
 // handle stays open for the process (the hooks' code lives in it).
-LoadedHooks load(const std::vector<std::string>& candidates) {
+LoadedHooks load_module(const std::vector<std::string>& candidates) {
   std::vector<std::string> paths;
   if (const char* env = std::getenv("PLM_WINDOW_MODULE"); env && *env) paths.push_back(env);
   else
@@ -66,7 +66,7 @@ WindowHooks window_hooks_from_module(std::vector<std::string> candidates) {
     std::once_flag once;
     LoadedHooks loaded;
     const LoadedHooks& get() {
-      std::call_once(once, [this] { loaded = load(candidates); });
+      std::call_once(once, [this] { loaded = load_module(candidates); });
       return loaded;
     }
   };
