@@ -2,12 +2,19 @@
 
 namespace plm {
 
-GlobalPose forward_kinematics(const Skeleton& skeleton, const Pose& pose) {
+namespace {
+
+GlobalPose forward_kinematics_where(const Skeleton& skeleton, const Pose& pose, const std::vector<char>* joints) {
   const int n = skeleton.joint_count();
   GlobalPose g;
   g.positions.resize(n);
   g.rotations.resize(n);
   for (int j = 0; j < n; ++j) {
+    if (joints && !(*joints)[j]) {
+      g.positions[j] = Vec3::Zero();
+      g.rotations[j] = Quat::Identity();
+      continue;
+    }
     const int p = skeleton.parents[j];
     if (p < 0) {
       g.positions[j] = skeleton.offsets[j] + pose.root_translation;
@@ -19,6 +26,16 @@ GlobalPose forward_kinematics(const Skeleton& skeleton, const Pose& pose) {
     }
   }
   return g;
+}
+
+}  // namespace
+
+GlobalPose forward_kinematics(const Skeleton& skeleton, const Pose& pose) {
+  return forward_kinematics_where(skeleton, pose, nullptr);
+}
+
+GlobalPose forward_kinematics(const Skeleton& skeleton, const Pose& pose, const std::vector<char>& joints) {
+  return forward_kinematics_where(skeleton, pose, &joints);
 }
 
 std::vector<std::vector<Vec3>> global_positions(const Clip& clip) {

@@ -336,7 +336,13 @@ const std::vector<std::string>& gait_style_names() {
 
 double lowest_foot_point(const Skeleton& skeleton, const Pose& pose) {
   using namespace mannequin_joint;
-  const GlobalPose g = forward_kinematics(skeleton, pose);
+  // Forward kinematics of the toes' chains alone (9 of the 21 joints; the
+  // generator calls this for every frame): the same values for those joints.
+  const int n = skeleton.joint_count();
+  std::vector<char> chains(n, 0);
+  for (int toe : {toe_l, toe_r})
+    for (int j = toe; j >= 0; j = skeleton.parents[j]) chains[j] = 1;
+  const GlobalPose g = forward_kinematics(skeleton, pose, chains);
   double lowest = 1e300;
   for (int toe : {toe_l, toe_r}) {
     const int foot = skeleton.parents[toe];

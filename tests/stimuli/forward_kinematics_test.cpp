@@ -36,6 +36,33 @@ TEST(ForwardKinematics, RootRotationCarriesChildren) {
   EXPECT_VEC3_NEAR(forward_kinematics(s, p).positions[1], Vec3(0, 0, -1), 1e-12);
 }
 
+TEST(ForwardKinematics, MarkedJointsGetExactlyTheFullValuesAndTheRestZero) {
+  // The left leg's chain of the mannequin in a bent pose: bit for bit the
+  // full computation's values there (the generator's contact solve relies on
+  // it), zero and the identity elsewhere.
+  const Skeleton& s = mannequin_skeleton();
+  Pose p;
+  p.root_translation = Vec3(0.1, 0.9, -0.2);
+  for (int j = 0; j < s.joint_count(); ++j)
+    p.local_rotations.push_back(axis_angle(Vec3(1, 0.3 * j, -0.2).normalized(), 0.05 * (j + 1)));
+  std::vector<char> chain(s.joint_count(), 0);
+  for (int j = mannequin_joint::toe_l; j >= 0; j = s.parents[j]) chain[j] = 1;
+  const GlobalPose full = forward_kinematics(s, p), part = forward_kinematics(s, p, chain);
+  int marked = 0;
+  for (int j = 0; j < s.joint_count(); ++j) {
+    if (chain[j]) {
+      ++marked;
+      EXPECT_EQ(part.positions[j], full.positions[j]) << s.names[j];
+      EXPECT_EQ(part.rotations[j].coeffs(), full.rotations[j].coeffs()) << s.names[j];
+    } else {
+      EXPECT_EQ(part.positions[j], Vec3::Zero()) << s.names[j];
+      EXPECT_EQ(part.rotations[j].coeffs(), Quat::Identity().coeffs()) << s.names[j];
+    }
+  }
+  EXPECT_EQ(marked, 5);  // pelvis, thigh, calf, foot, toe
+  EXPECT_NE(full.positions[mannequin_joint::head], Vec3::Zero());
+}
+
 TEST(Mannequin, RestPoseStandsOnTheFloor) {
   const Skeleton& s = mannequin_skeleton();
   ASSERT_EQ(s.validate(), "");
