@@ -546,14 +546,20 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
     int keep = 0;
     for (int f = 0; f < n; ++f) keep += !(single ? L[f] > T : lbs[f] * (1 - kSlack) > tau);
     walk_kept += keep;
-    if (coarse_walk && 2 * keep > n) {
-      // Most of the block survives the projections: the coarse bound of what
-      // they keep, every term at a byte per coordinate (a tighter bound).
+    // The frames the projections keep into kept (their count), with their
+    // lower bounds in lbs for evaluate_kept's later checks.
+    auto projections_keep = [&] {
       int count = 0;
       for (int f = 0; f < n; ++f)
         if (!(single ? L[f] > T : lbs[f] * (1 - kSlack) > tau)) kept[count++] = f;
-      if (single)
+      if (single)  // the single bound's contribution
         for (int i = 0; i < count; ++i) lbs[kept[i]] = static_cast<float>(contribution(b0.squared, L[kept[i]], eta[0]));
+      return count;
+    };
+    if (coarse_walk && 2 * keep > n) {
+      // Most of the block survives the projections: the coarse bound of what
+      // they keep, every term at a byte per coordinate (a tighter bound).
+      const int count = projections_keep();
       alignas(32) float coarse_lower[kBlock];
       coarse_bounds(f0, count, kept, coarse_lower);
       int still = 0;
@@ -590,14 +596,7 @@ Result<std::vector<FrameMatch>> FrameIndex::nearest(const FrameFeatures& query, 
       T = threshold(b0.squared, top.tau(), eta[0]);
       return;
     }
-    int count = 0;
-    for (int f = 0; f < n; ++f)
-      if (!(single ? L[f] > T : lbs[f] * (1 - kSlack) > tau)) kept[count++] = f;
-    if (single) {
-      // The single bound's contribution, for evaluate_kept's later checks.
-      for (int i = 0; i < count; ++i) lbs[kept[i]] = static_cast<float>(contribution(b0.squared, L[kept[i]], eta[0]));
-    }
-    evaluate_kept(f0, count, lbs, nullptr);
+    evaluate_kept(f0, projections_keep(), lbs, nullptr);
   };
 
   // Walk outward from the query's first coordinate, a block at a time, on the
