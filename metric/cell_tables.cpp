@@ -116,23 +116,18 @@ std::vector<FitCell> select_cells(const std::vector<std::string>& names, std::st
 
 CellTables::CellTables(const std::vector<WalkerFeatures>& features, const std::vector<std::pair<int, int>>& pairs,
                        const WeightGroups& groups, const std::vector<FitCell>& cells, int threads)
-    : bank_(3), fixed_(3), flat_(3), groups_(groups), threads_(std::max(1, threads)) {
+    : bank_(3), kept_(3), fixed_(3), flat_(3), groups_(groups), threads_(std::max(1, threads)) {
   const auto t0 = Clock::now();
-  auto wanted = [&](Component comp, bool outer) {
+  auto wanted = [&](Component comp) {
     for (const FitCell& c : cells)
       for (Component k : c.components)
-        if (k == comp && (!outer || c.fit_scale || c.shaping == Shaping::power)) return true;
+        if (k == comp) return true;
     return false;
   };
-  // Keep differences in memory only where an outer search reuses them and they fit.
-  const double samples = features.empty() ? 0 : features[0].samples;
-  const double block_bytes = 4.0 * samples * samples * (features.empty() ? 0 : features[0].positions[0].size());
-  const bool store_ok = block_bytes * pairs.size() * 3 < 3.0e9;
   const std::vector<ShapeSpec> fixed_shapes = {{Shaping::squared}, {Shaping::manhattan}, {Shaping::sigmoid}};
   for (int k = 0; k < 3; ++k) {
-    if (!wanted(kAll[k], false)) continue;
-    bank_[k] = std::make_unique<DifferenceBank>(features, pairs, kAll[k], groups, store_ok && wanted(kAll[k], true),
-                                                threads_);
+    if (!wanted(kAll[k])) continue;
+    bank_[k] = std::make_unique<DifferenceBank>(features, pairs, kAll[k], groups, threads_);
     fixed_[k] = bank_[k]->tables(fixed_shapes);
     flat_[k] = flat_groups(fixed_[k][1]);
   }
@@ -164,27 +159,41 @@ std::vector<std::string> CellTables::exclusion_notes(const std::vector<FitCell>&
   return notes;
 }
 
-PhaseGroupTable CellTables::table(const FitCell& c, double n, const std::vector<double>& scales,
-                                  const std::vector<std::vector<int>>& candidates) {
+PhaseGroupTable CellTables::table(const FitCell& c, double n, const std::vector<double>& scales) {
   std::vector<PhaseGroupTable> parts;
   for (size_t t = 0; t < c.components.size(); ++t) {
     const int k = static_cast<int>(c.components[t]);
     const int fixed_index = c.shaping == Shaping::squared ? 0 : c.shaping == Shaping::manhattan ? 1 : 2;
-    if (c.shaping != Shaping::power && scales[t] == 1.0 && candidates.empty()) {
+    if (c.shaping != Shaping::power && scales[t] == 1.0) {
       parts.push_back(fixed_[k][fixed_index]);
     } else {
       const auto t1 = Clock::now();
-      parts.push_back(bank_[k]->tables({{c.shaping, n, scales[t]}}, candidates)[0]);
+      parts.push_back(bank_[k]->tables({{c.shaping, n, scales[t]}})[0]);
       seconds_outer_tables += seconds_since(t1);
     }
+  }
+  return joined(c, std::move(parts));
+}
+
+PhaseGroupTable CellTables::candidate_table(const FitCell& c, double n, const std::vector<double>& scales) {
+  const auto t1 = Clock::now();
+  std::vector<PhaseGroupTable> parts;
+  for (size_t t = 0; t < c.components.size(); ++t)
+    parts.push_back(kept_[static_cast<int>(c.components[t])].tables({{c.shaping, n, scales[t]}})[0]);
+  seconds_outer_tables += seconds_since(t1);
+  return joined(c, std::move(parts));
+}
+
+PhaseGroupTable CellTables::joined(const FitCell& c, std::vector<PhaseGroupTable> parts) const {
+  for (size_t t = 0; t < c.components.size(); ++t) {
     // A flat group's column is zeroed: it then moves neither a fit nor an alignment.
-    const auto& flat = flat_[k];
-    PhaseGroupTable& T = parts.back();
+    const auto& flat = flat_[static_cast<int>(c.components[t])];
+    PhaseGroupTable& T = parts[t];
     for (int g = 0; g < T.groups; ++g)
       if (flat[g])
         for (size_t i = g; i < T.values.size(); i += T.groups) T.values[i] = 0.0;
   }
-  if (parts.size() == 1) return parts[0];
+  if (parts.size() == 1) return std::move(parts[0]);
   std::vector<const PhaseGroupTable*> ptrs;
   for (const auto& p : parts) ptrs.push_back(&p);
   return concatenate(ptrs);
@@ -240,17 +249,24 @@ std::vector<std::vector<int>> CellTables::outer_candidates(const FitCell& cell, 
 
 void CellTables::search_shape(FitCell& c, const std::vector<FitCell>& cells,
                               const std::function<double(const PhaseGroupTable&)> & objective) {
+  // The candidate phases' differences, kept for the ~20 evaluations of the search.
+  auto keep_candidates = [&] {
+    const auto t1 = Clock::now();
+    const auto cand = outer_candidates(c, cells, kOuterCandidates);
+    for (Component k : c.components) kept_[static_cast<int>(k)].keep(*bank_[static_cast<int>(k)], cand);
+    seconds_outer_tables += seconds_since(t1);
+  };
   if (c.shaping == Shaping::power) {
     // One n for all components of the cell, searched in log n.
-    const auto cand = outer_candidates(c, cells, kOuterCandidates);
-    const double ln = grid_then_golden([&](double x) { return objective(table(c, std::exp(x), c.scales, cand)); },
+    keep_candidates();
+    const double ln = grid_then_golden([&](double x) { return objective(candidate_table(c, std::exp(x), c.scales)); },
                                        kLogNLow, kLogNHigh, kGridPoints, kGoldenIterations);
     c.n = std::exp(ln);
     c.n_at_bound = at_bound(ln, kLogNLow, kLogNHigh);
   } else if (c.fit_scale && c.components.size() == 1) {
-    const auto cand = outer_candidates(c, cells, kOuterCandidates);
+    keep_candidates();
     const double ls = grid_then_golden(
-        [&](double x) { return objective(table(c, 1.0, {std::pow(10.0, x)}, cand)); }, kLogSLow, kLogSHigh,
+        [&](double x) { return objective(candidate_table(c, 1.0, {std::pow(10.0, x)})); }, kLogSLow, kLogSHigh,
         kGridPoints, kGoldenIterations);
     c.scales[0] = std::pow(10.0, ls);
     c.scale_at_bound = at_bound(ls, kLogSLow, kLogSHigh);

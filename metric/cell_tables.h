@@ -64,10 +64,9 @@ class CellTables {
   CellTables(const std::vector<WalkerFeatures>& features, const std::vector<std::pair<int, int>>& pairs,
              const WeightGroups& groups, const std::vector<FitCell>& cells, int threads);
 
-  // The cell's table (#pairs × phases × #components·#G) for n and per-component
-  // scales; candidates restrict each pair to the listed phases (outer searches).
-  PhaseGroupTable table(const FitCell& c, double n, const std::vector<double>& scales,
-                        const std::vector<std::vector<int>>& candidates = {});
+  // The cell's table (#pairs × N phases × #components·#G) for n and
+  // per-component scales.
+  PhaseGroupTable table(const FitCell& c, double n, const std::vector<double>& scales);
 
   // Groups (per component of the cell, #components·#G) whose differences at the
   // matched phase are negligible next to the other groups' (see the .cpp).
@@ -86,7 +85,13 @@ class CellTables {
 
  private:
   std::vector<std::vector<int>> outer_candidates(const FitCell& c, const std::vector<FitCell>& cells, int K) const;
+  // The cell's table at the candidate phases kept in kept_ (outer searches).
+  PhaseGroupTable candidate_table(const FitCell& c, double n, const std::vector<double>& scales);
+  // The parts of a table (one per component of the cell) side by side, flat
+  // groups' columns zeroed.
+  PhaseGroupTable joined(const FitCell& c, std::vector<PhaseGroupTable> parts) const;
   std::vector<std::unique_ptr<DifferenceBank>> bank_;  // per component (null if unused)
+  std::vector<KeptDifferences> kept_;                  // per component: the outer search's candidates
   std::vector<std::vector<PhaseGroupTable>> fixed_;    // per component: squared, manhattan, sigmoid(1)
   std::vector<std::vector<bool>> flat_;                // per component: #G groups without difference
   WeightGroups groups_;

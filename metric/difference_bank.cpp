@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "metric/components.h"
+#include "metric/fast_pow.h"
 #include "metric/float_kernels.h"
 #include "stimuli/parallel.h"
 #include "metric/shaping.h"
@@ -31,7 +32,7 @@ PhaseGroupTable concatenate(const std::vector<const PhaseGroupTable*>& parts) {
 }
 
 DifferenceBank::DifferenceBank(const std::vector<WalkerFeatures>& walkers, std::vector<std::pair<int, int>> pairs,
-                               Component component, const WeightGroups& groups, bool store, int threads)
+                               Component component, const WeightGroups& groups, int threads)
     : walkers_(walkers), pairs_(std::move(pairs)), component_(component), groups_(groups), threads_(threads) {
   if (walkers_.empty()) return;
   samples_ = walkers_[0].samples;
@@ -64,19 +65,6 @@ DifferenceBank::DifferenceBank(const std::vector<WalkerFeatures>& walkers, std::
             out[(static_cast<size_t>(k) * 3 + c) * axis_ + i] = static_cast<float>(pts[i % n][k][c]);
     }
   }
-  if (!store) return;
-  // Stored: x[pair][φ][k][i] for the outer searches' repeated tables.
-  const size_t block = static_cast<size_t>(n) * n * joints_;
-  x_.resize(block * pairs_.size());
-  parallel_for(pair_count(), threads_, [&](int p, int) {
-    std::vector<float> d(static_cast<size_t>(n) + kernels::kLanes);
-    float* dst = x_.data() + block * p;
-    for (int phi = 0; phi < n; ++phi)
-      for (int k = 0; k < joints_; ++k) {
-        differences_at_phase(p, k, phi, d.data());
-        std::copy(d.begin(), d.begin() + n, dst + (static_cast<size_t>(phi) * joints_ + k) * n);
-      }
-  });
 }
 
 void DifferenceBank::differences_at_phase(int pair, int k, int phi, float* d) const {
@@ -107,8 +95,9 @@ void shape_in_place(Eigen::ArrayXf& u, const ShapeSpec& sh) {
     case Shaping::squared: u = u * u; break;
     case Shaping::manhattan: break;
     case Shaping::sigmoid: u = u / (1.0f + u); break;
-    // uⁿ = exp(n·log u); log 0 = −inf gives exactly 0.
-    case Shaping::power: u = (u.log() * static_cast<float>(sh.n)).exp(); break;
+    case Shaping::power:
+      kernels::pow_positive(u.data(), u.data(), static_cast<int>(u.size()), static_cast<float>(sh.n));
+      break;
   }
 }
 
@@ -127,61 +116,77 @@ std::vector<std::vector<int>> groups_of_joints(const WeightGroups& groups, int j
   return out;
 }
 
-}  // namespace
-
-std::vector<PhaseGroupTable> DifferenceBank::tables_from_features(const std::vector<ShapeSpec>& shapes,
-                                                                  const std::vector<std::vector<int>>& phases) const {
-  const int n = samples_, J = joints_, G = groups_.group_count(), S = static_cast<int>(shapes.size());
-  const int K = phases.empty() ? n : static_cast<int>(phases[0].size());
-  std::vector<PhaseGroupTable> out(S, zero_table(pair_count(), K, G));
-  const auto groups_of = groups_of_joints(groups_, J);
-  parallel_for(pair_count(), threads_, [&](int p, int) {
-    std::vector<float> d(static_cast<size_t>(n) + kernels::kLanes);
-    Eigen::ArrayXf u(n);
-    for (int q = 0; q < K; ++q) {
-      const int phi = phases.empty() ? q : phases[p][q];
+// The tables of S shapes over K entries a pair: shaped_means(p, q, k, d, u, m)
+// writes to m[s] the mean over samples of shape s of joint k's differences
+// at entry q of pair p (d and u are scratch: N + kLanes floats, N floats);
+// each mean is added into the groups the joint is in.
+template <class ShapedMeans>
+std::vector<PhaseGroupTable> group_tables(const DifferenceBank& bank, int K, int S, ShapedMeans&& shaped_means) {
+  const int J = bank.joints(), G = bank.groups().group_count();
+  std::vector<PhaseGroupTable> out(S, zero_table(bank.pair_count(), K, G));
+  const auto groups_of = groups_of_joints(bank.groups(), J);
+  parallel_for(bank.pair_count(), bank.threads(), [&](int p, int) {
+    std::vector<float> d(static_cast<size_t>(bank.samples()) + kernels::kLanes);
+    Eigen::ArrayXf u(bank.samples());
+    std::vector<double> means(S);
+    for (int q = 0; q < K; ++q)
       for (int k = 0; k < J; ++k) {
         if (groups_of[k].empty()) continue;
-        differences_at_phase(p, k, phi, d.data());
+        shaped_means(p, q, k, d.data(), u, means.data());
         for (int s = 0; s < S; ++s) {
-          u = Eigen::Map<const Eigen::ArrayXf>(d.data(), n);
-          shape_in_place(u, shapes[s]);
-          const double mean = static_cast<double>(u.sum()) / n;
           double* row = out[s].values.data() + (static_cast<size_t>(p) * K + q) * G;
-          for (int g : groups_of[k]) row[g] += mean;
+          for (int g : groups_of[k]) row[g] += means[s];
         }
       }
-    }
   });
   return out;
 }
 
+// m[s] = mean over the n samples of F_s(x), x the differences at d.
+void shaped_means(const float* d, int n, const std::vector<ShapeSpec>& shapes, Eigen::ArrayXf& u, double* m) {
+  for (size_t s = 0; s < shapes.size(); ++s) {
+    u = Eigen::Map<const Eigen::ArrayXf>(d, n);
+    shape_in_place(u, shapes[s]);
+    m[s] = static_cast<double>(u.sum()) / n;
+  }
+}
+
+}  // namespace
+
 std::vector<PhaseGroupTable> DifferenceBank::tables(const std::vector<ShapeSpec>& shapes,
                                                     const std::vector<std::vector<int>>& phases) const {
-  if (!stored()) return tables_from_features(shapes, phases);
-  const int n = samples_, J = joints_, G = groups_.group_count(), S = static_cast<int>(shapes.size());
+  const int n = samples_;
   const int K = phases.empty() ? n : static_cast<int>(phases[0].size());
-  std::vector<PhaseGroupTable> out(S, zero_table(pair_count(), K, G));
-  const auto groups_of = groups_of_joints(groups_, J);
-  const size_t block = static_cast<size_t>(n) * n * J;
-  parallel_for(pair_count(), threads_, [&](int p, int) {
-    Eigen::ArrayXf u(n);
-    for (int q = 0; q < K; ++q) {
-      const int phi = phases.empty() ? q : phases[p][q];
+  return group_tables(*this, K, static_cast<int>(shapes.size()),
+                      [&](int p, int q, int k, float* d, Eigen::ArrayXf& u, double* m) {
+                        differences_at_phase(p, k, phases.empty() ? q : phases[p][q], d);
+                        shaped_means(d, n, shapes, u, m);
+                      });
+}
+
+void KeptDifferences::keep(const DifferenceBank& bank, const std::vector<std::vector<int>>& phases) {
+  bank_ = &bank;
+  phases_ = phases.empty() ? 0 : static_cast<int>(phases[0].size());
+  const int n = bank.samples(), J = bank.joints();
+  const size_t per_pair = static_cast<size_t>(phases_) * J * n;
+  x_.resize(per_pair * bank.pair_count());
+  parallel_for(bank.pair_count(), bank.threads(), [&](int p, int) {
+    std::vector<float> d(static_cast<size_t>(n) + kernels::kLanes);
+    for (int q = 0; q < phases_; ++q)
       for (int k = 0; k < J; ++k) {
-        if (groups_of[k].empty()) continue;
-        // u = F(x / scale) over the stored samples of (φ, k).
-        const size_t off = (static_cast<size_t>(phi) * J + k) * n;
-        for (int s = 0; s < S; ++s) {
-          u = Eigen::Map<const Eigen::ArrayXf>(x_.data() + block * p + off, n);
-          shape_in_place(u, shapes[s]);
-          double* row = out[s].values.data() + (static_cast<size_t>(p) * K + q) * G;
-          for (int g : groups_of[k]) row[g] += static_cast<double>(u.sum()) / n;
-        }
+        bank.differences_at_phase(p, k, phases[p][q], d.data());
+        std::copy(d.begin(), d.begin() + n, x_.data() + per_pair * p + (static_cast<size_t>(q) * J + k) * n);
       }
-    }
   });
-  return out;
+}
+
+std::vector<PhaseGroupTable> KeptDifferences::tables(const std::vector<ShapeSpec>& shapes) const {
+  const int n = bank_->samples(), J = bank_->joints();
+  const size_t per_pair = static_cast<size_t>(phases_) * J * n;
+  return group_tables(*bank_, phases_, static_cast<int>(shapes.size()),
+                      [&](int p, int q, int k, float*, Eigen::ArrayXf& u, double* m) {
+                        shaped_means(x_.data() + per_pair * p + (static_cast<size_t>(q) * J + k) * n, n, shapes, u, m);
+                      });
 }
 
 }  // namespace plm

@@ -30,14 +30,15 @@ struct ShapeSpec {
   double scale = 1.0;
 };
 
-// Per-joint differences of every pair at every phase for one component. When
-// `store` is true it keeps x as float ([pair][φ][k][i]; 4·N²·#J bytes per pair)
-// so that tables for new shapes (power n, sigmoid scale) need no pass over the
-// features; otherwise tables() recomputes the differences from the features.
+// Per-joint differences of every pair at every phase for one component,
+// computed from the walkers' features whenever a table asks (float, vectorised
+// over samples). Nothing of size #pairs·N²·#J is kept: for the paper's table
+// that would be 176 MB a component, and writing fresh memory cost more than
+// computing the differences again (measured: docs/plm-fit.md).
 class DifferenceBank {
  public:
   DifferenceBank(const std::vector<WalkerFeatures>& walkers, std::vector<std::pair<int, int>> pairs,
-                 Component component, const WeightGroups& groups, bool store, int threads);
+                 Component component, const WeightGroups& groups, int threads);
 
   // Tables for several shapes in one pass over the differences.
   //   phases  empty = all N phases; else #pairs lists of equal length K: the
@@ -47,18 +48,16 @@ class DifferenceBank {
 
   int pair_count() const { return static_cast<int>(pairs_.size()); }
   int samples() const { return samples_; }
-  bool stored() const { return !x_.empty(); }
+  int joints() const { return joints_; }
+  int threads() const { return threads_; }
+  const WeightGroups& groups() const { return groups_; }
 
- private:
-  // Without stored x: the differences straight from the packed features,
-  // phase by phase, vectorised over samples (float).
-  std::vector<PhaseGroupTable> tables_from_features(const std::vector<ShapeSpec>& shapes,
-                                                    const std::vector<std::vector<int>>& phases) const;
   // x_k(a_i, b_{i+φ}) of one pair for every sample i: distances (m, m/s) or
   // angles (rad), from points_ or rotations_. `d` holds at least
   // samples + kernels::kLanes floats.
   void differences_at_phase(int pair, int k, int phi, float* d) const;
 
+ private:
   const std::vector<WalkerFeatures>& walkers_;
   std::vector<std::pair<int, int>> pairs_;
   Component component_;
@@ -66,7 +65,6 @@ class DifferenceBank {
   int threads_ = 1;
   int samples_ = 0;
   int joints_ = 0;
-  std::vector<float> x_;
   // Per walker, the component's points as float [k][xyz][2N]: samples twice
   // over, so sample i + φ of b is contiguous for every phase φ.
   std::vector<std::vector<float>> points_;
@@ -75,6 +73,25 @@ class DifferenceBank {
   // near-equal quaternions rounded to float would lose angles of a few µrad.
   std::vector<std::vector<double>> rotations_;
   size_t axis_ = 0;
+};
+
+// A bank's differences at K fixed phases a pair, kept as float
+// [pair][q][k][i] (4·K·#J·N bytes a pair): an outer search evaluates about 20
+// shapes on the same candidate phases, and then computes each difference
+// once, not 20 times (an angle costs more than its shaping). keep() reuses
+// the memory of the previous keep.
+class KeptDifferences {
+ public:
+  //   phases  #pairs lists of equal length K (as for DifferenceBank::tables)
+  void keep(const DifferenceBank& bank, const std::vector<std::vector<int>>& phases);
+
+  // Equal bit for bit to bank.tables(shapes, phases) of the last keep().
+  std::vector<PhaseGroupTable> tables(const std::vector<ShapeSpec>& shapes) const;
+
+ private:
+  const DifferenceBank* bank_ = nullptr;
+  int phases_ = 0;
+  std::vector<float> x_;
 };
 
 }  // namespace plm

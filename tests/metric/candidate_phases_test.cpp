@@ -62,7 +62,7 @@ TEST(CandidatePhases, RealWalksKeepFewPhasesAndAlignExactly) {
   std::vector<std::pair<int, int>> pairs;
   for (int a = 0; a < int(f.size()); ++a)
     for (int b = a + 1; b < int(f.size()); ++b) pairs.emplace_back(a, b);
-  plm::DifferenceBank bank(f, pairs, plm::Component::positions, plm::mannequin_weight_groups(), false, 2);
+  plm::DifferenceBank bank(f, pairs, plm::Component::positions, plm::mannequin_weight_groups(), 2);
   const plm::PhaseGroupTable P = bank.tables({{plm::Shaping::manhattan}})[0];
   const plm::CandidatePhases C = plm::candidate_phases(P, 2);
   size_t kept = 0;
