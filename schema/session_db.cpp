@@ -183,20 +183,33 @@ Status set_pragmas(sqlite3* db, const std::string& path, bool writable) {
   return exec(db, path, "", "PRAGMA synchronous=FULL");
 }
 
+// Runs migration m and bumps user_version to it, in the caller's transaction.
+Status apply_migration(sqlite3* db, const std::string& path, const generated::Migration& m) {
+  if (auto e = exec(db, path, std::string("migration ") + m.name, m.sql); !e) return e;
+  std::string bump = "PRAGMA user_version=" + std::to_string(m.version);
+  return exec(db, path, std::string("migration ") + m.name, bump.c_str());
+}
+
 // Applies every migration newer than the database's user_version, each in its
-// own transaction together with the version bump.
+// own transaction together with the version bump (an existing file is left
+// at a version it had or a later one, whatever happens).
 Status migrate(sqlite3* db, const std::string& path) {
   auto v = read_user_version(db, path);
   if (!v) return v.error();
   for (const auto& m : kMigrations) {
     if (m.version <= *v) continue;
-    Status s = in_transaction(db, path, std::string("migration ") + m.name, [&]() -> Status {
-      if (auto e = exec(db, path, std::string("migration ") + m.name, m.sql); !e) return e;
-      std::string bump = "PRAGMA user_version=" + std::to_string(m.version);
-      return exec(db, path, std::string("migration ") + m.name, bump.c_str());
-    });
+    Status s = in_transaction(db, path, std::string("migration ") + m.name,
+                              [&]() -> Status { return apply_migration(db, path, m); });
     if (!s) return s;
   }
+  return Ok{};
+}
+
+// A new file: every migration in the caller's transaction (one commit, and
+// a file that fails is removed anyway).
+Status apply_all_migrations(sqlite3* db, const std::string& path) {
+  for (const auto& m : kMigrations)
+    if (auto s = apply_migration(db, path, m); !s) return s;
   return Ok{};
 }
 
@@ -539,6 +552,10 @@ std::string new_uuid() {
 // ---- opening ----
 
 Result<SessionDb> SessionDb::create_empty(const std::string& path) {
+  return create_filled(path, [](sqlite3*) -> Status { return Ok{}; });
+}
+
+Result<SessionDb> SessionDb::create_filled(const std::string& path, const std::function<Status(sqlite3*)>& fill) {
   std::error_code ec;
   if (std::filesystem::exists(path, ec))
     return InputError{path, "", "file already exists; a new session database needs a new file"};
@@ -546,7 +563,12 @@ Result<SessionDb> SessionDb::create_empty(const std::string& path) {
   if (!raw) return raw.error();
   SessionDb db(*raw, path);
   Status s = set_pragmas(db.db_, path, true);
-  if (s) s = migrate(db.db_, path);
+  // Two commits (two fsyncs; one per migration took 9 ms on a disk here): the
+  // schema, then what fills it, each checkpointed so that the -wal never
+  // holds more than one of them (a nearly full disk still takes the start).
+  if (s) s = in_transaction(db.db_, path, "", [&]() -> Status { return apply_all_migrations(db.db_, path); });
+  if (s) checkpoint(db.db_);
+  if (s) s = in_transaction(db.db_, path, "", [&]() -> Status { return fill(db.db_); });
   if (!s) return db.close_and_remove(s.error());
   checkpoint(db.db_);
   return db;
@@ -566,14 +588,11 @@ InputError SessionDb::close_and_remove(InputError e) {
 Result<SessionDb> SessionDb::create(const std::string& path, const SessionInfo& info,
                                     const std::vector<PlannedScreen>& plan) {
   if (info.uuid.empty()) return InputError{path, "session", "uuid is empty"};
-  auto db = create_empty(path);
-  if (!db) return db;
-  Status s = in_transaction(db->db_, path, "session", [&]() -> Status {
-    if (auto a = insert_session(db->db_, path, info); !a) return a;
-    return insert_plan(db->db_, path, info.uuid, plan);
+  auto db = create_filled(path, [&](sqlite3* raw) -> Status {
+    if (auto a = insert_session(raw, path, info); !a) return a;
+    return insert_plan(raw, path, info.uuid, plan);
   });
-  if (!s) return db->close_and_remove(s.error());
-  checkpoint(db->db_);
+  if (!db) return db;
   db->session_uuid_ = info.uuid;
   return db;
 }

@@ -6,6 +6,7 @@
 // (SessionDb::on_engine, e.g. PostgreSQL in schema/pg_session_db.h), so the
 // code that writes sessions through it runs unchanged on either.
 #include <array>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -32,7 +33,8 @@ class StatementCache;  // schema/session_db.cpp
 class SessionDb final : public SessionStorage {
  public:
   // Creates a new database at `path` (refuses an existing file), applies the
-  // migrations, writes the session row and the whole plan in one transaction.
+  // migrations in one transaction, then writes the session row and the whole
+  // plan in another.
   // On failure (a full disk) the file is removed again: nothing is left behind.
   static Result<SessionDb> create(const std::string& path, const SessionInfo& info,
                                   const std::vector<PlannedScreen>& plan);
@@ -110,6 +112,8 @@ class SessionDb final : public SessionStorage {
 
  private:
   SessionDb(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
+  // A new file at the current schema, with `fill` run in the same transaction.
+  static Result<SessionDb> create_filled(const std::string& path, const std::function<Status(sqlite3*)>& fill);
   Result<std::string> resolve_uuid(const std::string& uuid) const;
   Status update_status(SessionStatus status, const std::string& ended_at);
   // Closes and deletes the file being created (and its -wal/-shm); returns `e`.
