@@ -26,6 +26,7 @@ constexpr int kGridPoints = 7, kGoldenIterations = 12;
 // Candidate phases per pair during the outer searches (the final fit uses all).
 constexpr int kOuterCandidates = 8;
 
+
 // Golden-section search of f over [lo, hi] after a coarse grid (the objective
 // in n or s can have more than one dip); returns the best argument found.
 template <class F>
@@ -178,8 +179,11 @@ PhaseGroupTable CellTables::table(const FitCell& c, double n, const std::vector<
 PhaseGroupTable CellTables::candidate_table(const FitCell& c, double n, const std::vector<double>& scales) {
   const auto t1 = Clock::now();
   std::vector<PhaseGroupTable> parts;
-  for (size_t t = 0; t < c.components.size(); ++t)
-    parts.push_back(kept_[static_cast<int>(c.components[t])].tables({{c.shaping, n, scales[t]}})[0]);
+  for (size_t t = 0; t < c.components.size(); ++t) {
+    const int k = static_cast<int>(c.components[t]);
+    const std::vector<ShapeSpec> shape = {{c.shaping, n, scales[t]}};
+    parts.push_back(kept_candidates_ ? kept_[k].tables(shape)[0] : bank_[k]->tables(shape, candidates_)[0]);
+  }
   seconds_outer_tables += seconds_since(t1);
   return joined(c, std::move(parts));
 }
@@ -252,8 +256,12 @@ void CellTables::search_shape(FitCell& c, const std::vector<FitCell>& cells,
   // The candidate phases' differences, kept for the ~20 evaluations of the search.
   auto keep_candidates = [&] {
     const auto t1 = Clock::now();
-    const auto cand = outer_candidates(c, cells, kOuterCandidates);
-    for (Component k : c.components) kept_[static_cast<int>(k)].keep(*bank_[static_cast<int>(k)], cand);
+    candidates_ = outer_candidates(c, cells, kOuterCandidates);
+    const DifferenceBank& any = *bank_[static_cast<int>(c.components[0])];
+    const double K = candidates_.empty() ? 0.0 : static_cast<double>(candidates_[0].size());
+    kept_candidates_ = 4.0 * any.pair_count() * K * any.joints() * any.samples() <= max_kept_bytes;
+    if (kept_candidates_)
+      for (Component k : c.components) kept_[static_cast<int>(k)].keep(*bank_[static_cast<int>(k)], candidates_);
     seconds_outer_tables += seconds_since(t1);
   };
   if (c.shaping == Shaping::power) {

@@ -82,16 +82,23 @@ class CellTables {
                     const std::function<double(const PhaseGroupTable&)>& objective);
 
   double seconds_precompute = 0, seconds_outer_tables = 0;
+  // The most memory one component's kept candidate differences may take
+  // (the paper's table needs 14 MB; 100 walkers would need 333 MB, and then
+  // compute them at every evaluation of the search instead: same values).
+  double max_kept_bytes = 256e6;
 
  private:
   std::vector<std::vector<int>> outer_candidates(const FitCell& c, const std::vector<FitCell>& cells, int K) const;
-  // The cell's table at the candidate phases kept in kept_ (outer searches).
+  // The cell's table at the outer search's candidate phases: from kept_, or
+  // from the bank when keeping them would take too much memory.
   PhaseGroupTable candidate_table(const FitCell& c, double n, const std::vector<double>& scales);
   // The parts of a table (one per component of the cell) side by side, flat
   // groups' columns zeroed.
   PhaseGroupTable joined(const FitCell& c, std::vector<PhaseGroupTable> parts) const;
   std::vector<std::unique_ptr<DifferenceBank>> bank_;  // per component (null if unused)
   std::vector<KeptDifferences> kept_;                  // per component: the outer search's candidates
+  std::vector<std::vector<int>> candidates_;           // the current search's, per pair
+  bool kept_candidates_ = false;                       // whether kept_ holds them
   std::vector<std::vector<PhaseGroupTable>> fixed_;    // per component: squared, manhattan, sigmoid(1)
   std::vector<std::vector<bool>> flat_;                // per component: #G groups without difference
   WeightGroups groups_;
