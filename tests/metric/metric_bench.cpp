@@ -10,6 +10,8 @@
 //   BM_ChoiceBootstrap21  200 participant resamples of one cell (angles-manhattan)
 //   BM_ChoiceStarts  one cell at 10, 100 and 1000 starts: the counter best_nll shows whether
 //                    more starts change the optimum
+//   BM_PowerShaping  uⁿ over rows of 100 samples, one thread: metric/fast_pow.h as the fit
+//                    uses it (0), its portable build (1), and Eigen's float log and exp (2)
 // Counters say where the time goes: precompute, outer-search tables, align, nnls, cv.
 #include <benchmark/benchmark.h>
 
@@ -18,6 +20,7 @@
 #include <random>
 #include <string>
 
+#include "metric/fast_pow.h"
 #include "metric/features.h"
 #include "metric/fit_table.h"
 #include "stimuli/parallel.h"
@@ -230,4 +233,27 @@ BENCHMARK(BM_OneCellScale)->Arg(21)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark
 BENCHMARK(BM_OneCellScaleUncoordinated)->Arg(100)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_AngleCellScale)->Args({100, 1})->Args({200, 1})->Args({200, 0})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_Samples)->Arg(25)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+// One outer-search evaluation's worth of samples (210 pairs, 8 phases, 21 joints, N = 100).
+void BM_PowerShaping(benchmark::State& state) {
+  const int n = 100, rows = 210 * 8 * 21;
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> log_u(-9.0f, 1.0f);
+  std::vector<float> x(static_cast<size_t>(n) * rows);
+  for (float& v : x) v = std::exp(log_u(rng));
+  Eigen::ArrayXf u(n);
+  double sum = 0;
+  for (auto _ : state) {
+    for (int r = 0; r < rows; ++r) {
+      u = Eigen::Map<const Eigen::ArrayXf>(x.data() + static_cast<size_t>(r) * n, n);
+      if (state.range(0) == 0) plm::kernels::pow_positive(u.data(), u.data(), n, 0.7f);
+      else if (state.range(0) == 1) plm::kernels::pow_positive_portable(u.data(), u.data(), n, 0.7f);
+      else u = (u.log() * 0.7f).exp();
+      sum += u.sum();
+    }
+  }
+  benchmark::DoNotOptimize(sum);
+  state.counters["samples"] =
+      benchmark::Counter(static_cast<double>(rows) * n, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_PowerShaping)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
