@@ -9,7 +9,7 @@ add_library(plm_experiment ${PLM_EXPERIMENT_SOURCES})
 target_include_directories(plm_experiment PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
 target_link_libraries(plm_experiment
-  PUBLIC plm_stimuli plm_schema nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC plm_stimuli plm_builtin_summary plm_schema nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE plm_version)
 option(PLM_EXPERIMENT_WITH_METRIC "Observers may use fitted metric files (links plm_metric)" ON)
 if(TARGET plm_metric AND PLM_EXPERIMENT_WITH_METRIC)

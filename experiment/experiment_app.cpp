@@ -16,6 +16,7 @@
 #include "experiment/system_check.h"
 #include "experiment/trial_plan.h"
 #include "plm/version.h"
+#include "stimuli/builtin/builtin_summary.h"
 #include "stimuli/procedural_walker.h"
 
 namespace plm::experiment {
@@ -338,7 +339,7 @@ struct Recording {
   StudyConfig config;
 };
 
-Result<Recording> read_recording(const std::string& path, const StimulusSet& set) {
+Result<Recording> read_recording(const std::string& path, const StimulusSetSummary& set) {
   auto src = schema::SessionDb::open_read_only(path);
   if (!src) return src.error();
   auto info = src->session();
@@ -369,10 +370,36 @@ struct PreparedSession {
   std::optional<SimulatedObserver> observer;  // built (its truth loaded) before any file is created
 };
 
-std::optional<InputError> make_observer(const std::optional<ObserverConfig>& c, const StimulusSet& set,
+// The set a session runs on: its summary always, its frames only where
+// something draws or measures them (the window, a metric-truth observer).
+struct SessionStimuli {
+  StimulusSetSummary summary;
+  std::optional<StimulusSet> frames;
+};
+
+bool session_needs_frames(const ExperimentOptions& o, const std::optional<ObserverConfig>& observer) {
+  return !o.headless || (observer && observer->truth_kind == TruthKind::metric);
+}
+
+// --stimuli as open_stimulus_set reads it; without frames the built-in set's
+// summary is the one baked at build time (nothing is generated).
+Result<SessionStimuli> open_session_stimuli(const std::string& path_or_builtin, bool frames) {
+  if (!frames && is_builtin_set_name(path_or_builtin) && !fs::exists(path_or_builtin)) {
+    auto summary = builtin_stimulus_set_summary(path_or_builtin);
+    if (!summary) return summary.error();
+    return SessionStimuli{std::move(*summary), std::nullopt};
+  }
+  auto set = open_stimulus_set(path_or_builtin);
+  if (!set) return set.error();
+  SessionStimuli s{summarize(*set), std::nullopt};
+  s.frames = std::move(*set);
+  return s;
+}
+
+std::optional<InputError> make_observer(const std::optional<ObserverConfig>& c, const SessionStimuli& set,
                                         long long session_seed, std::optional<SimulatedObserver>& observer) {
   if (!c) return std::nullopt;
-  auto ob = SimulatedObserver::create(*c, set, session_seed);
+  auto ob = SimulatedObserver::create(*c, set.summary, set.frames ? &*set.frames : nullptr, session_seed);
   if (!ob) return ob.error();
   observer.emplace(std::move(*ob));
   return std::nullopt;
@@ -405,7 +432,7 @@ Result<bool> database_in_the_way(const ExperimentOptions& o, std::ostream& err) 
 }
 
 // Opens the existing session in --db to continue it, or refuses with why.
-Status resume_session(const ExperimentOptions& o, const StimulusSet& set, const std::string& responder,
+Status resume_session(const ExperimentOptions& o, const SessionStimuli& set, const std::string& responder,
                       const std::optional<ObserverConfig>& observer_config, PreparedSession& p, std::ostream& out,
                       std::ostream& err) {
   auto d = schema::SessionDb::open_for_append(o.db);
@@ -448,7 +475,7 @@ Status resume_session(const ExperimentOptions& o, const StimulusSet& set, const 
                                 "cannot be continued: start a new session with a new --db"};
   if (!o.participant.empty() && o.participant != info.participant)
     return InputError{o.db, "session", "belongs to participant " + info.participant + ", not " + o.participant};
-  if (info.stimulus_set_hash != set.hash)
+  if (info.stimulus_set_hash != set.summary.hash)
     return InputError{o.db, "session", "was recorded on stimulus set " + info.stimulus_set_name +
                                            " with another hash; pass the same set with --stimuli"};
   if (auto mix = responder_mix(info, responder); !mix.empty() && !o.mix_responders)
@@ -502,7 +529,7 @@ Result<ParticipantSetup> participant_setup(const ExperimentOptions& o, const Stu
 }
 
 // Creates --db with a new session (a replay's on the recorded plan and seed).
-Status create_session(const ExperimentOptions& o, const StimulusSet& set, StudyConfig config,
+Status create_session(const ExperimentOptions& o, const SessionStimuli& set, StudyConfig config,
                       const std::optional<ObserverConfig>& observer_config, const Recording* recording,
                       const ParticipantSetup& setup, PreparedSession& p) {
   if (o.resume) return InputError{o.db, "", "no such session database to resume"};
@@ -518,7 +545,8 @@ Status create_session(const ExperimentOptions& o, const StimulusSet& set, StudyC
   if (recording) {
     p.plan = recording->plan;
   } else {
-    auto plan = cb ? make_counterbalanced_plan(config, set.ids(), *cb) : make_study_plan(config, set.ids(), seed);
+    auto plan = cb ? make_counterbalanced_plan(config, set.summary.ids(), *cb)
+                   : make_study_plan(config, set.summary.ids(), seed);
     if (!plan) {
       InputError e = plan.error();
       e.file = o.stimuli;
@@ -541,9 +569,9 @@ Status create_session(const ExperimentOptions& o, const StimulusSet& set, StudyC
   if (observer_config) info.observer_json = to_json(*observer_config).dump();
   if (recording) info.observer_json = nlohmann::json{{"replay", o.replay_path}, {"session", recording->info.uuid}}.dump();
   info.software_version = kVersion;
-  info.stimulus_set_name = set.name;
-  info.stimulus_set_hash = set.hash;
-  info.walkers_json = walker_metadata(set);
+  info.stimulus_set_name = set.summary.name;
+  info.stimulus_set_hash = set.summary.hash;
+  info.walkers_json = set.summary.walker_metadata;
   auto d = schema::SessionDb::create(o.db, info, p.plan);
   if (!d) return d.error();
   p.db.emplace(std::move(*d));
@@ -554,7 +582,7 @@ Status create_session(const ExperimentOptions& o, const StimulusSet& set, StudyC
 
 // Runs the prepared session to its end, headless or in the window; the exit code.
 int run_prepared_session(const ExperimentOptions& o, const WindowHooks& window, WindowRequest wr,
-                         const StimulusSet& set, PreparedSession& p, const Recording* recording,
+                         const SessionStimuli& set, PreparedSession& p, const Recording* recording,
                          const std::string& responder, std::ostream& out, std::ostream& err) {
   schema::SessionDb& db = *p.db;
   SessionLog log(db, responder);
@@ -597,7 +625,8 @@ int run_prepared_session(const ExperimentOptions& o, const WindowHooks& window, 
       return s;
     };
     const size_t events_before = event_count(db);
-    auto r = window.run_session(wr, set, shown, scheduler, answerer, on_display, g_stop);
+    // A windowed session always opens the frames (session_needs_frames).
+    auto r = window.run_session(wr, *set.frames, shown, scheduler, answerer, on_display, g_stop);
     if (!r) {
       if (!started_since(db, events_before)) {
         // Nothing was shown: leave the database as it was before this run.
@@ -636,18 +665,18 @@ int run_session(const ExperimentOptions& o, const WindowHooks& window, const Win
     err << *usage << "\n";
     return 2;
   }
-  auto set = open_stimulus_set(o.stimuli);
-  if (!set) return bad(err, set.error());
   std::optional<ObserverConfig> observer_config;
   if (!o.simulate_path.empty()) {
     auto c = load_observer_config(o.simulate_path);
     if (!c) return bad(err, c.error());
     observer_config = *c;
   }
+  auto set = open_session_stimuli(o.stimuli, session_needs_frames(o, observer_config));
+  if (!set) return bad(err, set.error());
   // A replay takes the recorded session's configuration, seed and plan.
   std::optional<Recording> recording;
   if (!o.replay_path.empty()) {
-    auto r = read_recording(o.replay_path, *set);
+    auto r = read_recording(o.replay_path, set->summary);
     if (!r) return bad(err, r.error());
     recording = std::move(*r);
     config = recording->config;

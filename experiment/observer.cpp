@@ -33,7 +33,7 @@ std::string resolve(const ObserverConfig& c) {
 
 // Euclidean distances of standardised style vectors: each style entry is
 // centred and scaled to unit SD over the set so no entry dominates by its unit.
-Result<std::vector<double>> style_truth(const StimulusSet& set, const std::string& file) {
+Result<std::vector<double>> style_truth(const StimulusSetSummary& set, const std::string& file) {
   size_t n = set.walkers.size(), d = set.walkers.empty() ? 0 : set.walkers[0].style.size();
   for (const auto& w : set.walkers)
     if (w.style.empty() || w.style.size() != d)
@@ -59,7 +59,7 @@ Result<std::vector<double>> style_truth(const StimulusSet& set, const std::strin
   return t;
 }
 
-Result<std::vector<double>> matrix_truth(const StimulusSet& set, const std::string& path) {
+Result<std::vector<double>> matrix_truth(const StimulusSetSummary& set, const std::string& path) {
   auto j = read_json_file(path, "difference matrix");
   if (!j) return j.error();
   // A plm-analyze matrix.json carries more than the truth needs.
@@ -97,14 +97,16 @@ Result<std::vector<double>> matrix_truth(const StimulusSet& set, const std::stri
   return t;
 }
 
-Result<std::vector<double>> metric_truth(const StimulusSet& set, const std::string& path) {
+// `set` is null when the caller opened the set's summary alone.
+Result<std::vector<double>> metric_truth(const StimulusSet* set, const std::string& path) {
+  if (!set) return InputError{path, "key truth.kind", "truth kind metric needs the set's frames (opened without them)"};
 #if PLM_HAVE_METRIC
   auto m = plm::Metric::load(path);
   if (!m) return m.error();
-  size_t n = set.walkers.size();
+  size_t n = set->walkers.size();
   // Features once per walker, then every pair (the clip distance is symmetric).
   std::vector<plm::WalkerFeatures> f;
-  for (const auto& w : set.walkers) f.push_back(m->prepare(w));
+  for (const auto& w : set->walkers) f.push_back(m->prepare(w));
   std::vector<double> t(n * n, 0.0);
   for (size_t a = 0; a < n; ++a)
     for (size_t b = a + 1; b < n; ++b) t[a * n + b] = t[b * n + a] = m->clip_distance(f[a], f[b]);
@@ -184,6 +186,11 @@ nlohmann::json to_json(const ObserverConfig& c) {
 
 Result<SimulatedObserver> SimulatedObserver::create(const ObserverConfig& config, const StimulusSet& set,
                                                     long long fallback_seed) {
+  return create(config, summarize(set), &set, fallback_seed);
+}
+
+Result<SimulatedObserver> SimulatedObserver::create(const ObserverConfig& config, const StimulusSetSummary& set,
+                                                    const StimulusSet* frames, long long fallback_seed) {
   SimulatedObserver o;
   o.config_ = config;
   o.ids_ = set.ids();
@@ -191,7 +198,7 @@ Result<SimulatedObserver> SimulatedObserver::create(const ObserverConfig& config
   switch (config.truth_kind) {
     case TruthKind::style: t = style_truth(set, config.source_path); break;
     case TruthKind::matrix: t = matrix_truth(set, resolve(config)); break;
-    case TruthKind::metric: t = metric_truth(set, resolve(config)); break;
+    case TruthKind::metric: t = metric_truth(frames, resolve(config)); break;
   }
   if (!t) return t.error();
   o.truth_ = std::move(*t);

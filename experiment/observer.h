@@ -75,6 +75,10 @@ class SimulatedObserver {
   // The generator is seeded with config.seed, or `fallback_seed` without one.
   static Result<SimulatedObserver> create(const ObserverConfig& config, const StimulusSet& set,
                                           long long fallback_seed);
+  // The same from the set's summary: style and matrix truths read nothing
+  // more; a metric truth needs `frames` (the set itself), else an error.
+  static Result<SimulatedObserver> create(const ObserverConfig& config, const StimulusSetSummary& set,
+                                          const StimulusSet* frames, long long fallback_seed);
 
   // Decides a trial showing `walkers` (ids by position) with the given limit.
   ObserverResponse respond(const std::array<std::string, 4>& walkers, double time_limit_s);

@@ -42,3 +42,19 @@ set_target_properties(plm_stimuli PROPERTIES EXPORT_NAME stimuli)
 add_executable(plm-stimuli main.cpp)
 # plm_plot draws the motion-map figures; the library itself draws none.
 target_link_libraries(plm-stimuli PRIVATE plm_stimuli plm_plot plm_version CLI11::CLI11)
+
+# plm_builtin_summary: the built-in set's summary (ids, styles, hash, walker
+# metadata), written at build time by running the procedural generator
+# (builtin/write_builtin_summary.cpp), so headless sessions on it generate no
+# frames yet cannot drift from the set they name.
+add_executable(write_builtin_summary builtin/write_builtin_summary.cpp)
+target_link_libraries(write_builtin_summary PRIVATE plm_stimuli)
+set(PLM_DEFAULT21_SUMMARY ${CMAKE_CURRENT_BINARY_DIR}/builtin/default21_summary.inc)
+add_custom_command(OUTPUT ${PLM_DEFAULT21_SUMMARY}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/builtin
+  COMMAND write_builtin_summary default21 ${PLM_DEFAULT21_SUMMARY}
+  DEPENDS write_builtin_summary
+  COMMENT "Baking the summary of the built-in set default21")
+add_library(plm_builtin_summary builtin/builtin_summary.cpp ${PLM_DEFAULT21_SUMMARY})
+target_include_directories(plm_builtin_summary PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/builtin)
+target_link_libraries(plm_builtin_summary PUBLIC plm_core)

@@ -284,6 +284,22 @@ std::string walker_metadata(const StimulusSet& set) {
   return a.dump();
 }
 
+std::vector<std::string> StimulusSetSummary::ids() const {
+  std::vector<std::string> out;
+  for (const WalkerSummary& w : walkers) out.push_back(w.id);
+  return out;
+}
+
+StimulusSetSummary summarize(const StimulusSet& set) {
+  StimulusSetSummary s;
+  s.name = set.name;
+  s.style_names = set.style_names;
+  for (const Walker& w : set.walkers) s.walkers.push_back({w.id, w.label, w.style});
+  s.hash = set.hash.empty() ? compute_stimulus_set_hash(set) : set.hash;
+  s.walker_metadata = walker_metadata(set);
+  return s;
+}
+
 Status save_stimulus_set(const StimulusSet& set, const std::string& path, int version) {
   if (version != 1 && version != 2) return InputError{path, "", "cannot write stimulus set version " + std::to_string(version) + " (1 or 2)"};
   json j;

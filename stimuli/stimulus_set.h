@@ -57,6 +57,26 @@ std::string compute_stimulus_set_hash(const StimulusSet& set);
 // a JSON array; sessions store it.
 std::string walker_metadata(const StimulusSet& set);
 
+// A set as a study session records it, without its frames: the ids, labels
+// and style vectors a style or matrix observer reads, the content hash and the
+// walker metadata a session database stores. A headless session with such an
+// observer needs nothing more, and the built-in set's summary is baked at
+// build time (stimuli/builtin/builtin_summary.h), so it generates no frames.
+struct WalkerSummary {
+  std::string id, label;
+  std::vector<double> style;  // may be empty
+};
+struct StimulusSetSummary {
+  std::string name;
+  std::vector<std::string> style_names;
+  std::vector<WalkerSummary> walkers;
+  std::string hash;             // compute_stimulus_set_hash of the set
+  std::string walker_metadata;  // walker_metadata() of the set
+
+  std::vector<std::string> ids() const;
+};
+StimulusSetSummary summarize(const StimulusSet& set);
+
 // Writes format version 2 (packed frames), or 1 (frames as number arrays,
 // for readers of older plm versions).
 Status save_stimulus_set(const StimulusSet& set, const std::string& path, int version = 2);

@@ -110,9 +110,12 @@ TEST(PlmExperiment, HeadlessSimulatedSessionGives63AnsweredAndTimeoutsAsExtraAtt
   EXPECT_EQ(s.seed, 7);
   EXPECT_EQ(s.mode, "headless");
   EXPECT_EQ(s.stimulus_set_name, "default21");
-  EXPECT_FALSE(s.stimulus_set_hash.empty());
+  // A style observer's headless session generates no frames: it records the
+  // baked summary of the built-in set, which is the generated set's.
+  const plm::StimulusSet generated = *plm::open_stimulus_set("default21");
+  EXPECT_EQ(s.stimulus_set_hash, plm::compute_stimulus_set_hash(generated));
+  EXPECT_EQ(s.walkers_json, plm::walker_metadata(generated));
   EXPECT_NE(s.observer_json.find("noise_sd"), std::string::npos);
-  EXPECT_NE(s.walkers_json.find("\"M1\""), std::string::npos);
   auto a = *db->attempts();
   EXPECT_EQ(answered(a), 63);
   int timeouts = 0;

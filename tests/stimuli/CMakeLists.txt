@@ -1,5 +1,5 @@
 file(GLOB PLM_STIMULI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-plm_add_test(stimuli_tests SOURCES ${PLM_STIMULI_TESTS} LIBS plm_stimuli)
+plm_add_test(stimuli_tests SOURCES ${PLM_STIMULI_TESTS} LIBS plm_stimuli plm_builtin_summary)
 
 if(PLM_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
