@@ -8,10 +8,10 @@
 // Only compiler intrinsics are used inside the target("avx2,fma") functions
 // (always inlined, no out-of-line copies): nothing compiled for AVX2 can be
 // merged by the linker into code that runs on a CPU without it. Power
-// shaping has no AVX2 kernel (its vectorised pow is Eigen's) and keeps the
-// SSE2 one.
+// shaping's uⁿ is fast_pow_lanes.h's, 8 lanes wide here.
 #include <cstddef>
 
+#include "metric/fast_pow_lanes.h"
 #include "metric/frame_features.h"
 #include "metric/metric.h"
 
@@ -71,10 +71,15 @@ PLM_AVX2 inline __m256 avx2_shaped(__m256 x2, __m256 param) {
     return x2;
   } else if constexpr (S == Shaping::manhattan) {
     return _mm256_sqrt_ps(x2);
-  } else {
-    static_assert(S == Shaping::sigmoid, "power keeps the SSE2 kernel");
+  } else if constexpr (S == Shaping::sigmoid) {
     const __m256 u = _mm256_mul_ps(_mm256_sqrt_ps(x2), param);
     return _mm256_div_ps(u, _mm256_add_ps(_mm256_set1_ps(1.0f), u));
+  } else {
+    // param = n/2 in every lane: (x²)^(n/2) = xⁿ.
+    alignas(32) float v[8];
+    _mm256_store_ps(v, x2);
+    lanes::pow8_in_place(v, _mm_cvtss_f32(_mm256_castps256_ps128(param)));
+    return _mm256_load_ps(v);
   }
 }
 

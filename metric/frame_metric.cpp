@@ -1,15 +1,19 @@
 #include "metric/frame_metric.h"
 
+
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <type_traits>
 
 #include "metric/components.h"
+#include "metric/fast_pow_lanes.h"
 #include "metric/float_kernels.h"
 #include "metric/float_kernels_avx2.h"
 #include "stimuli/parallel.h"
+
 
 namespace plm {
 namespace {
@@ -28,6 +32,22 @@ inline Chunk offset_squared(const float* a, const float* b, int stride) {
   return dx.square() + dy.square() + dz.square();
 }
 
+// (x²)^n of a chunk by the vectorised pow (fast_pow_lanes.h), in two 4-lane
+// halves: exactly 0 for x² = 0, and about 3x Eigen's float pow.
+inline Chunk pow_chunk(const Chunk& x2, float n) {
+  static_assert(kLanes == 8, "a chunk is two 4-lane vectors");
+  using kernels::lanes::Floats4;
+  using kernels::lanes::Ints4;
+  const Floats4 nv = kernels::lanes::splat<Floats4>(n);
+  Floats4 half[2];
+  std::memcpy(half, x2.data(), sizeof half);
+  half[0] = kernels::lanes::pow_lanes<Floats4, Ints4>(half[0], nv);
+  half[1] = kernels::lanes::pow_lanes<Floats4, Ints4>(half[1], nv);
+  Chunk out;
+  std::memcpy(out.data(), half, sizeof half);
+  return out;
+}
+
 // F applied to x given as x² (every component: squared offsets, squared
 // angles), with the weight's scale folded in: squared c·x², Manhattan c·x,
 // sigmoid c·u/(1+u) with u = x·param (param = 1/s), power c·(x²)^param
@@ -42,9 +62,7 @@ inline Chunk shaped(const Chunk& x2, float param) {
     const Chunk u = x2.sqrt() * param;
     return u / (1.0f + u);
   } else {
-    // Eigen's vectorised pow: exactly 0 for x² = 0 (exp(n·log x) would give
-    // Eigen's clamped 6e-39), and faster here than exp and log.
-    return x2.pow(param);
+    return pow_chunk(x2, param);
   }
 }
 
@@ -73,7 +91,7 @@ struct RowKernel {
 };
 }  // namespace
 
-// The AVX2 row kernel of a term, or nullptr (no AVX2 build or CPU, power shaping).
+// The AVX2 row kernel of a term, or nullptr (no AVX2 build or CPU).
 template <class K>
 using RowOf = void (*)(const K&, const float* a, const float* b, size_t b_step, int count, float* out);
 
@@ -86,7 +104,7 @@ static RowOf<K> avx2_row_kernel([[maybe_unused]] Component c, [[maybe_unused]] S
     case Shaping::squared: return angles ? &kernels::avx2_row<true, Shaping::squared, K> : &kernels::avx2_row<false, Shaping::squared, K>;
     case Shaping::manhattan: return angles ? &kernels::avx2_row<true, Shaping::manhattan, K> : &kernels::avx2_row<false, Shaping::manhattan, K>;
     case Shaping::sigmoid: return angles ? &kernels::avx2_row<true, Shaping::sigmoid, K> : &kernels::avx2_row<false, Shaping::sigmoid, K>;
-    case Shaping::power: return nullptr;
+    case Shaping::power: return angles ? &kernels::avx2_row<true, Shaping::power, K> : &kernels::avx2_row<false, Shaping::power, K>;
   }
 #endif
   return nullptr;

@@ -66,35 +66,41 @@ TEST(FrameMetric, MatchesTheDoubleEvaluationOnRandomFrames) {
       }
 }
 
-TEST(FrameMetric, AvxKernelsRunWhereTheCpuHasThemExceptForPower) {
+TEST(FrameMetric, AvxKernelsRunWhereTheCpuHasThemForEveryShaping) {
 #if defined(__x86_64__)
   const bool cpu = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 #else
   const bool cpu = false;
 #endif
-  for (Component c : kComponents) {
-    const plm::Metric m = plm::testing::metric_of({term(c, Shaping::sigmoid)});
-    EXPECT_EQ(compile(m).uses_avx2(), cpu) << to_string(c);
-    EXPECT_FALSE(compile(m, plm::FrameKernels::sse2).uses_avx2()) << to_string(c);
-    EXPECT_FALSE(compile(plm::testing::metric_of({term(c, Shaping::power)})).uses_avx2()) << to_string(c);
-  }
+  for (Component c : kComponents)
+    for (Shaping s : kShapings) {
+      const plm::Metric m = plm::testing::metric_of({term(c, s)});
+      EXPECT_EQ(compile(m).uses_avx2(), cpu) << to_string(c) << " " << to_string(s);
+      EXPECT_FALSE(compile(m, plm::FrameKernels::sse2).uses_avx2()) << to_string(c) << " " << to_string(s);
+    }
   if (!cpu) GTEST_SKIP() << "this CPU has no AVX2 with FMA: only the SSE2 kernels were checked";
 }
 
 // The two kernel sets agree pair by pair on walkers, all three components
-// in one metric (another summation order and FMA rounding: float digits only).
+// in one metric, and power shaping on each (another summation order and FMA
+// rounding: float digits only).
 TEST(FrameMetric, AvxAndSseKernelsAgreeOnWalkers) {
   const auto walkers = plm::testing::procedural_walkers(2);
-  const plm::Metric m = plm::testing::metric_of(
+  const plm::Metric mixed = plm::testing::metric_of(
       {term(Component::angles, Shaping::sigmoid), term(Component::positions, Shaping::squared),
        term(Component::velocities, Shaping::manhattan)});
-  const plm::FrameFeatures a = plm::pack_features(m.prepare(walkers[0])), b = plm::pack_features(m.prepare(walkers[1]));
-  const auto fast = compile(m).motion_map(a, b), portable = compile(m, plm::FrameKernels::sse2).motion_map(a, b);
-  ASSERT_TRUE(fast.ok() && portable.ok());
-  double worst = 0;
-  for (size_t q = 0; q < fast->size(); ++q)
-    worst = std::max(worst, std::abs(double((*fast)[q]) - (*portable)[q]) / std::max(1e-12, double((*portable)[q])));
-  EXPECT_LT(worst, 2e-6);
+  const plm::Metric power = plm::testing::metric_of(
+      {term(Component::angles, Shaping::power), term(Component::positions, Shaping::power),
+       term(Component::velocities, Shaping::power)});
+  for (const plm::Metric* m : {&mixed, &power}) {
+    const plm::FrameFeatures a = plm::pack_features(m->prepare(walkers[0])), b = plm::pack_features(m->prepare(walkers[1]));
+    const auto fast = compile(*m).motion_map(a, b), portable = compile(*m, plm::FrameKernels::sse2).motion_map(a, b);
+    ASSERT_TRUE(fast.ok() && portable.ok());
+    double worst = 0;
+    for (size_t q = 0; q < fast->size(); ++q)
+      worst = std::max(worst, std::abs(double((*fast)[q]) - (*portable)[q]) / std::max(1e-12, double((*portable)[q])));
+    EXPECT_LT(worst, 2e-6) << (m == &power ? "power" : "mixed");
+  }
 }
 
 TEST(FrameMetric, MatchesTheDoubleEvaluationOnWalkers) {
