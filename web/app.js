@@ -73,17 +73,27 @@
     const r = await fetch('/api/v1' + path, init);
     let json = null;
     try { json = await r.json(); } catch (e) { json = null; }
-    return { status: r.status, body: json };
+    const after = Number(r.headers.get('Retry-After'));
+    return { status: r.status, body: json, retryAfterS: Number.isFinite(after) && after > 0 ? after : null };
   }
 
-  // Retries network failures and 5xx with back-off (the server may be restarting).
+  // Retries network failures and 5xx with back-off (the server may be
+  // restarting), and 429 (too many sessions started from one address, as a
+  // class behind one router does) after its Retry-After, capped at a minute,
+  // with up to half a second of jitter so that the waiting pages do not all
+  // come back at once.
   async function withRetry(fn) {
     for (let delay = 250; ; delay = Math.min(delay * 2, 4000)) {
+      let wait = delay;
       try {
         const r = await fn();
-        if (r.status < 500) return r;
+        if (r.status < 500 && r.status !== 429) return r;
+        if (r.status === 429) {
+          message('Many participants are starting the study at this moment. It begins for you in a few seconds…', null);
+          if (r.retryAfterS) wait = Math.min(r.retryAfterS, 60) * 1000 + Math.random() * 500;
+        }
       } catch (e) { /* offline or the server is down: try again */ }
-      await sleep(delay);
+      await sleep(wait);
     }
   }
 

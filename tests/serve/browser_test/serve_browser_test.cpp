@@ -10,6 +10,7 @@
 // figures' silhouettes must overlap, a different phase or walkers must not.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <iostream>
 
@@ -99,6 +100,40 @@ TEST(ServeBrowser, ChromiumClicksThroughThe63TrialStudyAndTheDatabaseHoldsTheCli
   // Screenshots: a trial has the four wooden figures (much more detail than a grey screen).
   ASSERT_TRUE(fs::exists(shots + "/trial.png") && fs::exists(shots + "/fixation.png"));
   EXPECT_GT(fs::file_size(shots + "/trial.png"), 4 * fs::file_size(shots + "/fixation.png"));
+  server.kill_now(SIGTERM);
+  fs::remove_all(dir);
+}
+
+// A page refused with 429 (the address started too many sessions: a class
+// behind one router) waits for the Retry-After and starts its session then,
+// instead of showing a final error. Six starts a minute: one token every 10 s,
+// all six taken by the test first, so the page's start (a few seconds later)
+// is refused and can succeed only once a token is back.
+TEST(ServeBrowser, ARateLimitedPageWaitsForRetryAfterAndThenStarts) {
+  const std::string chromium = find_chromium();
+  if (chromium.empty()) GTEST_SKIP() << "chromium not installed; the page is not checked in a browser";
+  const std::string dir = temp_dir("browser-429");
+  const std::string study = dir + "/study.json";
+  write_file(study, "{\"trials\": 63, \"fixation_s\": 0.2}");
+  ServerProcess server(dir, {"--config", study, "--db", dir + "/sessions", "--session-rate", "6"});
+  ASSERT_TRUE(server.start()) << server.stderr_text();
+  // Empty the bucket (an unreadable start takes a token too), and see it empty.
+  const auto drained = std::chrono::steady_clock::now();
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(post(server.port(), "/api/v1/sessions", nlohmann::json::object()).status, 400);
+  ASSERT_EQ(post(server.port(), "/api/v1/sessions", nlohmann::json::object()).status, 429);
+  const std::string url = "http://127.0.0.1:" + std::to_string(server.port()) +
+                          "/?PROLIFIC_PID=B02&STUDY_ID=STUDY&SESSION_ID=S2";
+  const nlohmann::json r = drive(dir, {driver(), chromium, url, dir, "2"});
+  const double waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - drained).count();
+  ASSERT_FALSE(r.contains("error")) << r.dump();
+  EXPECT_EQ(r["trials"], 2) << r.dump();
+  // No token was back before 10 s after the draining, so the start waited.
+  EXPECT_GE(waited_s, 9.5);
+  std::cout << "the page started its session and answered 2 trials " << waited_s << " s after the bucket was emptied\n";
+  auto d = plm::schema::SessionDb::open_read_only(dir + "/sessions/B02.sqlite");
+  ASSERT_TRUE(d) << d.error().to_string();
+  EXPECT_EQ(d->session()->participant, "B02");
+  EXPECT_GE(d->attempts()->size(), 2u);
   server.kill_now(SIGTERM);
   fs::remove_all(dir);
 }
