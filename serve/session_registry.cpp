@@ -82,8 +82,19 @@ std::shared_ptr<OnlineSession> SessionRegistry::running_of(const std::string& pa
   return live.session;
 }
 
+// The participant's lock for opening and closing their file, made on first use.
+// Kept for the server's life: a few dozen bytes a participant.
+std::shared_ptr<std::mutex> SessionRegistry::opening_lock(const std::string& participant) {
+  std::lock_guard<std::mutex> g(m_);
+  std::shared_ptr<std::mutex>& lock = opening_[participant];
+  if (!lock) lock = std::make_shared<std::mutex>();
+  return lock;
+}
+
 ApiReply SessionRegistry::start(const SessionIds& ids, const BrowserDisplay& display) {
-  std::lock_guard<std::mutex> opening(open_m_);
+  std::shared_lock<std::shared_mutex> gate(open_gate_);
+  const std::shared_ptr<std::mutex> lock = opening_lock(ids.participant);
+  std::lock_guard<std::mutex> opening(*lock);
   std::string token;
   if (auto s = running_of(ids.participant, token))
     return {200, {{"token", token}, {"resumed", true}, {"screen", s->screen().body}}};
@@ -156,37 +167,45 @@ nlohmann::json SessionRegistry::progress() {
 }
 
 int SessionRegistry::evict_idle(Clock::duration idle, Clock::time_point now) {
-  // Holding open_m_: a participant coming back meanwhile waits until the file
-  // is closed and its lock released, then resumes it.
-  std::lock_guard<std::mutex> opening(open_m_);
-  std::vector<Live> idle_sessions;
+  std::vector<std::string> idle_participants;
   {
     std::lock_guard<std::mutex> g(m_);
-    for (auto it = by_token_.begin(); it != by_token_.end();) {
-      if (now - it->second.last_used < idle) {
-        ++it;
-        continue;
-      }
-      idle_sessions.push_back(it->second);
-      // Counted as before until it is stopped (the progress does not dip).
-      earlier_[it->second.participant] = it->second.session->summary();
-      token_of_.erase(it->second.participant);
-      it = by_token_.erase(it);
-    }
+    for (const auto& [t, l] : by_token_)
+      if (now - l.last_used >= idle) idle_participants.push_back(l.participant);
   }
   const std::string detail =
       "idle: evicted from memory after " + std::to_string(std::chrono::duration_cast<std::chrono::seconds>(idle).count()) +
       " s without a request";
-  for (Live& l : idle_sessions) {
-    l.session->stop(detail);
+  int evicted = 0;
+  for (const std::string& participant : idle_participants) {
+    // Under the participant's lock: coming back meanwhile, they wait until
+    // the file is closed and its lock released, then resume it.
+    std::shared_lock<std::shared_mutex> gate(open_gate_);
+    const std::shared_ptr<std::mutex> lock = opening_lock(participant);
+    std::lock_guard<std::mutex> opening(*lock);
+    std::shared_ptr<OnlineSession> session;
+    {
+      std::lock_guard<std::mutex> g(m_);
+      auto t = token_of_.find(participant);
+      if (t == token_of_.end()) continue;  // evicted or ended meanwhile
+      auto it = by_token_.find(t->second);
+      if (now - it->second.last_used < idle) continue;  // used again meanwhile
+      session = it->second.session;
+      // Counted as before until it is stopped (the progress does not dip).
+      earlier_[participant] = session->summary();
+      by_token_.erase(it);
+      token_of_.erase(t);
+    }
+    session->stop(detail);
     std::lock_guard<std::mutex> g(m_);
-    earlier_[l.participant] = l.session->summary();
+    earlier_[participant] = session->summary();
+    ++evicted;
   }
-  return int(idle_sessions.size());
+  return evicted;
 }
 
 void SessionRegistry::stop_all() {
-  std::lock_guard<std::mutex> opening(open_m_);
+  std::unique_lock<std::shared_mutex> gate(open_gate_);
   std::lock_guard<std::mutex> g(m_);
   for (auto& [t, l] : by_token_) l.session->stop();
 }

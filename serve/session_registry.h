@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <shared_mutex>
 #include <string>
 #include <vector>
 
@@ -37,9 +38,10 @@ class SessionRegistry {
   void scan_folder();  // a postgresql:// --db: the database's sessions (scan_database)
   // Creates or resumes the participant's session: 201 (new) or 200 (resumed)
   // {token, resumed, screen}, or the refusal. A participant whose session is
-  // running here gets the same token again (a page reload). Creation is
-  // serialised (one lock for opening files), which bounds how fast sessions
-  // start, but not the requests of sessions already running.
+  // running here gets the same token again (a page reload). One
+  // participant's starts (and eviction) are serialised by that participant's
+  // lock; different participants' files are opened in parallel, and never
+  // hold up the requests of sessions already running.
   ApiReply start(const SessionIds& ids, const BrowserDisplay& display);
   // The running (or finished in this run) session of a token; null when
   // unknown. Counts as activity of the session (it is not evicted).
@@ -63,12 +65,16 @@ class SessionRegistry {
     Clock::time_point last_used;
   };
   std::shared_ptr<OnlineSession> running_of(const std::string& participant, std::string& token);
+  std::shared_ptr<std::mutex> opening_lock(const std::string& participant);
   const StudyContext& study_;
-  // Opening and closing files (start, eviction) are serialised by open_m_;
-  // the maps are guarded by m_ alone, held only briefly, so the requests of
-  // running sessions (find) never wait for a file being opened or closed.
-  std::mutex open_m_;
+  // Opening and closing a participant's file (start, eviction) hold that
+  // participant's lock (opening_, taken before m_), inside open_gate_ shared;
+  // stop_all takes open_gate_ alone, so no file is being opened while every
+  // session is stopped. The maps are guarded by m_ alone, held only briefly,
+  // so the requests of running sessions (find) never wait for a file.
+  std::shared_mutex open_gate_;
   std::mutex m_;
+  std::map<std::string, std::shared_ptr<std::mutex>> opening_;  // participant -> its lock
   std::map<std::string, Live> by_token_;
   std::map<std::string, std::string> token_of_;    // participant -> token
   std::map<std::string, SessionSummary> earlier_;  // participant -> summary (folder, ended or evicted)

@@ -29,8 +29,11 @@ add_executable(serve_browser_tests browser_test/serve_browser_test.cpp serve_har
 target_link_libraries(serve_browser_tests PRIVATE plm_test_common plm_test_png plm_serve)
 target_include_directories(serve_browser_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/experiment ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(serve_browser_tests plm-serve plm-experiment)
+# RESOURCE_LOCK cpu_bound_servers: never beside the 200-participant load
+# tests, which keep both cores busy. Beside them the starved page once left a
+# trial's clicks unrecorded until the trial timed out (64 attempts, not 63).
 gtest_discover_tests(serve_browser_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS browser ENVIRONMENT "PLM_BIN_DIR=${CMAKE_BINARY_DIR}")
+  PROPERTIES LABELS browser RESOURCE_LOCK cpu_bound_servers ENVIRONMENT "PLM_BIN_DIR=${CMAKE_BINARY_DIR}")
 
 # The admin page in headless Chromium (admin_page_driver.py). Label `browser`.
 add_executable(serve_admin_page_tests admin_page_test.cpp serve_harness.cpp)
@@ -47,7 +50,7 @@ target_link_libraries(serve_load_tests PRIVATE plm_test_common plm_serve plm_tes
 target_include_directories(serve_load_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/experiment)
 add_dependencies(serve_load_tests plm-serve)
 gtest_discover_tests(serve_load_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS serve_load TIMEOUT 600 ENVIRONMENT "PLM_BIN_DIR=${CMAKE_BINARY_DIR}")
+  PROPERTIES LABELS serve_load TIMEOUT 600 RESOURCE_LOCK cpu_bound_servers ENVIRONMENT "PLM_BIN_DIR=${CMAKE_BINARY_DIR}")
 endif()
 
 # Figures (scripts/bench): attempts per second into SQLite, and participants
