@@ -94,7 +94,7 @@ void BM_ParticipantsAtPace(benchmark::State& state) {
     const int port = server.process->port();
     auto ps = participants(n, "P", port);
     // Not timed: everyone starts a session and reaches the first trial (the
-    // starts, which open files one at a time, have their own figure).
+    // starts, each participant opening their own file, have their own figure).
     std::atomic<int> failed{0};
     const double start_s = on_threads(ps, [&](SimulatedParticipant& p) { failed += !p.run(0); });
     std::vector<size_t> before;
