@@ -384,7 +384,7 @@ bool session_needs_frames(const ExperimentOptions& o, const std::optional<Observ
 // --stimuli as open_stimulus_set reads it; without frames the built-in set's
 // summary is the one baked at build time (nothing is generated).
 Result<SessionStimuli> open_session_stimuli(const std::string& path_or_builtin, bool frames) {
-  if (!frames && is_builtin_set_name(path_or_builtin) && !fs::exists(path_or_builtin)) {
+  if (!frames && names_builtin_set(path_or_builtin)) {
     auto summary = builtin_stimulus_set_summary(path_or_builtin);
     if (!summary) return summary.error();
     return SessionStimuli{std::move(*summary), std::nullopt};

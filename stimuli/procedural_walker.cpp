@@ -449,9 +449,12 @@ Result<StimulusSet> builtin_stimulus_set(const std::string& name) {
   return set;
 }
 
+bool names_builtin_set(const std::string& path_or_builtin) {
+  return is_builtin_set_name(path_or_builtin) && !std::filesystem::exists(path_or_builtin);
+}
+
 Result<StimulusSet> open_stimulus_set(const std::string& path_or_builtin) {
-  if (!std::filesystem::exists(path_or_builtin) && is_builtin_set_name(path_or_builtin))
-    return builtin_stimulus_set(path_or_builtin);
+  if (names_builtin_set(path_or_builtin)) return builtin_stimulus_set(path_or_builtin);
   return load_stimulus_set(path_or_builtin);
 }
 

@@ -67,6 +67,10 @@ bool is_builtin_set_name(const std::string& name);  // "default21"
 // unknown name.
 Result<StimulusSet> builtin_stimulus_set(const std::string& name);
 
+// Whether --stimuli names a built-in set: a built-in name with no file of
+// that name (a file wins).
+bool names_builtin_set(const std::string& path_or_builtin);
+
 // Either a stimulus-set file, or the name of a built-in set ("default21")
 // when no file of that name exists. What the tools accept for --stimuli.
 Result<StimulusSet> open_stimulus_set(const std::string& path_or_builtin);
